@@ -1,0 +1,38 @@
+"""vedamp: structures with temperature-dependent fractional viscoelastic dampers and inerters.
+
+The pieces, in the order data flows through them:
+
+- :mod:`vedamp.rheology` — springs, dashpots, springpots, inerters and their networks;
+  the paper's models V, K, VpB, KpB, VsB, KsB.
+- :mod:`vedamp.temperature` — WLF shift law and materials.
+- :mod:`vedamp.structure` — M, C, K; shear frames; damper locations.
+- :mod:`vedamp.model` — a structure with damper groups; its operator D(s).
+- :mod:`vedamp.nep` — continuation solver for split-form nonlinear eigenproblems.
+- :mod:`vedamp.modal` — natural frequencies, damping ratios, mode shapes.
+- :mod:`vedamp.response` — frequency response, drifts, sum of drifts.
+- :mod:`vedamp.modelfile` — TOML model files.
+"""
+
+from .errors import ConvergenceError, InputError, VedampError
+from .modal import ModalResult, Mode, modes, modes_at
+from .model import DamperGroup, Model
+from .modelfile import example_text, load_model, parse_model
+from .response import FrequencyResponse, frequency_response, sum_of_drifts
+from .rheology import KpB, KsB, V, VpB, VsB, Dashpot, Inerter, Parallel, Series, Spring, Springpot, make_model
+from .rheology import K as Kelvin
+from .structure import Structure, shear_frame
+from .temperature import WLF, Material
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ConvergenceError", "InputError", "VedampError",
+    "ModalResult", "Mode", "modes", "modes_at",
+    "DamperGroup", "Model",
+    "example_text", "load_model", "parse_model",
+    "FrequencyResponse", "frequency_response", "sum_of_drifts",
+    "V", "Kelvin", "VpB", "KpB", "VsB", "KsB", "Dashpot", "Inerter", "Parallel", "Series", "Spring",
+    "Springpot", "make_model",
+    "Structure", "shear_frame",
+    "WLF", "Material",
+]

@@ -1,0 +1,135 @@
+"""Every eigenvalue of a model with rational fractional orders, exactly.
+
+When every exponent of the dampers is rational, ``α = p/q``, the substitution
+``z = s^(1/q)`` turns ``D(s)`` into a rational matrix function of ``z``; with
+one internal degree of freedom per damper of a series network it becomes the
+matrix polynomial::
+
+    [ z^{2q}M + z^q C + K + Σ_par N_g(z) E_g E_gᵀ      E_g      ] [q]
+    [ −N_g(z) E_gᵀ                                     D_g(z) I ] [y] = 0
+
+whose companion linearisation (:mod:`vedamp.nep.linearization`) gives all its
+eigenvalues at once.  The eigenvalues of the principal sheet are the roots
+with ``|arg z| < π/q`` (all roots when ``q = 1``), mapped back by ``s = z^q``.
+This is independent of the continuation solver and serves to check it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from .nep.linearization import polynomial_eigenvalues
+
+__all__ = ["ExactSpectrum", "exact_eigenvalues"]
+
+
+@dataclass(frozen=True)
+class ExactSpectrum:
+    """All finite eigenvalues of the principal sheet.
+
+    Attributes
+    ----------
+    eigenvalues : ndarray of complex
+        ``s``, 1/s, sorted by imaginary part then real part.
+    vectors : ndarray of complex, shape (n, count)
+        Structural parts of the eigenvectors.
+    q : int
+        Denominator of the substitution ``z = s^(1/q)``.
+    """
+
+    eigenvalues: np.ndarray
+    vectors: np.ndarray
+    q: int
+
+    def upper(self, tol: float = 1e-9) -> np.ndarray:
+        """Eigenvalues with ``Im s ≥ 0`` (real ones included)."""
+        s = self.eigenvalues
+        return s[s.imag >= -tol * np.abs(s)]
+
+
+def _strip_common_power(num, den):
+    """Remove a common factor ``z^k`` of numerator and denominator (e.g. VsB's ``s^α``)."""
+    nz = lambda c: next((i for i, v in enumerate(c) if v != 0), len(c))
+    k = min(nz(num), nz(den))
+    return num[k:], den[k:]
+
+
+def _common_q(model, max_denominator=24):
+    q = 1
+    for group in model.dampers:
+        d = group.network.common_denominator(max_denominator)
+        q = q * d // math.gcd(q, d)
+    return q
+
+
+def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpectrum:
+    """All eigenvalues of ``model`` on the principal sheet, by linearisation.
+
+    Parameters
+    ----------
+    model : Model
+    temperature : float, optional
+        °C; the model's default if omitted.
+    q : int, optional
+        Denominator of the fractional orders; found from the networks if
+        omitted (a ValueError if some order is not rational with a
+        denominator of at most 24).
+
+    Returns
+    -------
+    ExactSpectrum
+    """
+    T = model.resolve_temperature(temperature)
+    q = _common_q(model) if q is None else int(q)
+    n = model.n
+    shifts = model.shift_factors(None if T is None else [T])[:, 0]
+    polys = []
+    for group, a in zip(model.dampers, shifts):
+        num, den = group.network.shifted(a).polynomial(q)
+        if group.network.has_poles:
+            num, den = _strip_common_power(np.asarray(num, float), np.asarray(den, float))
+        polys.append((num, den))
+    series = [g for g, grp in enumerate(model.dampers) if grp.network.has_poles]
+    N = n + sum(len(model.dampers[g].placements) for g in series)
+    degree = max([2 * q] + [max(len(nm), len(dn)) - 1 for nm, dn in polys])
+    A = [np.zeros((N, N)) for _ in range(degree + 1)]
+    st = model.structure
+    A[2 * q][:n, :n] += st.mass
+    A[0][:n, :n] += st.stiffness
+    if st.damping is not None:
+        A[q][:n, :n] += st.damping
+    # balance: z = rho * zeta with rho = omega_ref^(1/q); internal rows and
+    # variables scaled by the size of N and D at s = i omega_ref
+    omega_ref = float(model.undamped_modes()[0][0])
+    rho = omega_ref ** (1.0 / q)
+    zref = np.exp(1j * math.pi / (2 * q)) * rho
+    row = n
+    for g, group in enumerate(model.dampers):
+        E = group.location(n)
+        num, den = polys[g]
+        if g in series:
+            m = E.shape[1]
+            n_ref = abs(np.polyval(num[::-1], zref)) or 1.0
+            d_ref = abs(np.polyval(den[::-1], zref)) or 1.0
+            A[0][:n, row:row + m] += (n_ref / d_ref) * E
+            for k, c in enumerate(num):
+                A[k][row:row + m, :n] -= (c / n_ref) * E.T
+            for k, c in enumerate(den):
+                A[k][row:row + m, row:row + m] += (c / d_ref) * np.eye(m)
+            row += m
+        else:
+            L = E @ E.T
+            for k, c in enumerate(num / den[0]):  # parallel networks have D = 1
+                A[k][:n, :n] += c * L
+    zeta, V = polynomial_eigenvalues([a * rho**k for k, a in enumerate(A)], vectors=True)
+    z = rho * zeta
+    scale = max(np.max(np.abs(z)), 1.0) if len(z) else 1.0
+    keep = np.abs(z) > 1e-10 * scale
+    if q > 1:
+        keep &= np.abs(np.angle(z)) < math.pi / q * (1 - 1e-12)
+    z, V = z[keep], V[:, keep]
+    s = z**q
+    order = np.lexsort((s.real, np.round(s.imag, 12)))
+    return ExactSpectrum(s[order], V[:n, order], q)

@@ -1,0 +1,270 @@
+"""Modal characteristics of a damped structure (eq. 10, 11).
+
+Mode ``i`` is the branch of the eigenproblem ``D(s) q = 0`` continued from the
+``i``-th undamped mode (ascending frequency).  For an eigenvalue
+``s = μ + iη``::
+
+    ω = |s|,      γ = −μ / |s|
+
+An *overdamped* mode has met its conjugate on the real axis and split into two
+real roots ``r1, r2``; for it vedamp reports the root of smaller magnitude as
+its eigenvalue and, continuing eq. 11 through the meeting point (where
+``|s|² = s s̄`` and ``2μ = s + s̄``), ``ω = √(r1 r2)`` and
+``γ = −(r1 + r2) / (2√(r1 r2)) ≥ 1``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConvergenceError
+from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, ContinuationOptions, continuation
+from .response import frequency_response
+
+__all__ = ["Mode", "ModalResult", "modes", "modes_at"]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One mode of the damped structure.
+
+    Attributes
+    ----------
+    number : int
+        1-based; the undamped mode it is continued from.
+    eigenvalue : complex
+        ``s_i``, 1/s (for an overdamped mode, its real root of smaller magnitude).
+    vector : ndarray of complex, shape (n,)
+        Mode shape on the structural degrees of freedom, largest entry 1.
+    omega : float
+        Natural frequency ``ω_i``, rad/s.
+    damping_ratio : float
+        ``γ_i`` (dimensionless).
+    overdamped : bool
+        The pair reached the real axis (or, for α < 1, the branch cut).
+    residual : float or None
+        Relative residual of eq. 10, ``‖D(s)q‖ / (Σ|coefficient|·‖matrix‖·‖q‖)``;
+        None when no eigenvalue was reached (branch cut).
+    real_roots : tuple of float
+        Both real roots of an overdamped pair, smaller magnitude first.
+    reason : str
+        Why the mode is flagged, empty otherwise.
+    undamped_omega : float
+        ``ω`` of the undamped mode it started from, rad/s.
+    """
+
+    number: int
+    eigenvalue: complex
+    vector: np.ndarray
+    omega: float
+    damping_ratio: float
+    overdamped: bool
+    residual: float | None
+    real_roots: tuple = ()
+    reason: str = ""
+    undamped_omega: float = math.nan
+
+    def to_dict(self) -> dict:
+        """JSON-ready dictionary (the ``modes`` entries of ``vedamp modes --format json``)."""
+        out = {
+            "mode": self.number,
+            "eigenvalue": [float(self.eigenvalue.real), float(self.eigenvalue.imag)],
+            "omega": float(self.omega),
+            "damping_ratio": float(self.damping_ratio),
+            "overdamped": bool(self.overdamped),
+            "residual": None if self.residual is None else float(self.residual),
+        }
+        if self.real_roots:
+            out["real_roots"] = [float(r) for r in self.real_roots]
+        if self.reason:
+            out["reason"] = self.reason
+        return out
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """All ``n`` modes of a model at one temperature.
+
+    Attributes
+    ----------
+    temperature : float or None
+        °C (None: every material at its reference temperature).
+    modes : tuple of Mode
+        Mode 1 first.
+    sum_of_drifts : float
+        ``S_m(ω_1)`` of eq. 17, s² (m per m/s² of ground acceleration).
+    """
+
+    temperature: float | None
+    modes: tuple
+    sum_of_drifts: float
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        """``s_i``, shape (n,)."""
+        return np.array([m.eigenvalue for m in self.modes])
+
+    @property
+    def omega(self) -> np.ndarray:
+        """``ω_i`` in rad/s, shape (n,)."""
+        return np.array([m.omega for m in self.modes])
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """``γ_i``, shape (n,)."""
+        return np.array([m.damping_ratio for m in self.modes])
+
+    @property
+    def overdamped(self) -> np.ndarray:
+        """Boolean flags, shape (n,)."""
+        return np.array([m.overdamped for m in self.modes])
+
+    @property
+    def vectors(self) -> np.ndarray:
+        """Mode shapes as columns, shape (n, n)."""
+        return np.column_stack([m.vector for m in self.modes])
+
+    def to_dict(self) -> dict:
+        """JSON-ready dictionary (the output of ``vedamp modes --format json``)."""
+        return {
+            "temperature": self.temperature,
+            "modes": [m.to_dict() for m in self.modes],
+            "sum_of_drifts": float(self.sum_of_drifts),
+        }
+
+    def to_json(self, **kwargs) -> str:
+        """The dictionary of :meth:`to_dict` as JSON text."""
+        return json.dumps(self.to_dict(), **kwargs)
+
+    def table(self) -> str:
+        """A table for people."""
+        temp = "reference temperature of each material" if self.temperature is None else f"{self.temperature:g} °C"
+        lines = [f"Temperature: {temp}",
+                 f"{'mode':>4}  {'Re s [1/s]':>13}  {'Im s [1/s]':>13}  {'omega [rad/s]':>13}  "
+                 f"{'f [Hz]':>9}  {'damping ratio':>13}  {'residual':>9}  note"]
+        for m in self.modes:
+            res = "-" if m.residual is None else f"{m.residual:.1e}"
+            note = ""
+            if m.overdamped:
+                note = "overdamped" + (f", real roots {m.real_roots[0]:.6g}, {m.real_roots[1]:.6g}"
+                                       if m.real_roots else " (branch cut)")
+            lines.append(f"{m.number:>4}  {m.eigenvalue.real:>13.6g}  {m.eigenvalue.imag:>13.6g}  "
+                         f"{m.omega:>13.6g}  {m.omega / (2 * math.pi):>9.4g}  {m.damping_ratio:>13.6g}  "
+                         f"{res:>9}  {note}")
+        lines.append(f"Sum of drifts S_m(omega_1) = {self.sum_of_drifts:.6g} s^2 "
+                     f"(per unit ground acceleration, at omega_1 = {self.modes[0].omega:.6g} rad/s)")
+        return "\n".join(lines)
+
+    def __str__(self):
+        return self.table()
+
+
+def _normalised(v):
+    k = int(np.argmax(np.abs(v)))
+    return v / v[k] if v[k] != 0 else v
+
+
+def _reduced_residual(model, s, q, temperature):
+    """Relative residual of eq. 10 for the structural part ``q``."""
+    st = model.structure
+    D = model.dynamic_stiffness([s], temperature)[0]
+    scale = abs(s) ** 2 * np.linalg.norm(st.mass) + np.linalg.norm(st.stiffness)
+    if st.damping is not None:
+        scale += abs(s) * np.linalg.norm(st.damping)
+    shifts = model.shift_factors(None if temperature is None else [temperature])[:, 0]
+    for group, a in zip(model.dampers, shifts):
+        E = group.location(model.n)
+        scale += abs(complex(group.network(np.array([s]), a)[0])) * np.linalg.norm(E @ E.T)
+    return float(np.linalg.norm(D @ q) / (scale * np.linalg.norm(q)))
+
+
+def _mode_from_branch(model, number, branch, n, temperature, omega0):
+    if branch.status == FAILED:
+        raise ConvergenceError(f"mode {number}: {branch.message}", mode=number, last=branch)
+    if branch.status == OVERDAMPED:
+        r1, r2 = branch.real_roots
+        omega = math.sqrt(r1 * r2)
+        gamma = -(r1 + r2) / (2.0 * omega)
+        q = branch.vector[:n]
+        return Mode(number, complex(r1), _normalised(q), omega, gamma, True,
+                    _reduced_residual(model, complex(r1), q, temperature), (r1, r2),
+                    branch.message, omega0)
+    if branch.status == BRANCH_CUT:
+        s = complex(branch.eigenvalue.real, 0.0)
+        return Mode(number, s, _normalised(branch.vector[:n]), abs(s), 1.0, True, None, (), branch.message, omega0)
+    s = complex(branch.eigenvalue)
+    q = branch.vector[:n]
+    return Mode(number, s, _normalised(q), abs(s), -s.real / abs(s), False,
+                _reduced_residual(model, s, q, temperature), (), "", omega0)
+
+
+def modes_at(model, temperatures, options: ContinuationOptions | None = None) -> list[ModalResult]:
+    """Modes of ``model`` at several temperatures, solved as one batch.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float or None
+        °C.  ``[None]`` means every material at its reference temperature.
+    options : ContinuationOptions, optional
+
+    Returns
+    -------
+    list of ModalResult
+        One per temperature, in order.
+
+    Raises
+    ------
+    ConvergenceError
+        When a branch fails; the message names the mode.
+    InputError
+        A temperature at or below a material's WLF asymptote.
+    """
+    temps = list(temperatures)
+    if any(t is None for t in temps):
+        if not all(t is None for t in temps):
+            raise ValueError("temperatures must be all numbers or all None")
+        op_temps = None
+        n_problems = 1
+    else:
+        op_temps = np.asarray(temps, dtype=float)
+        n_problems = len(temps)
+    mop = model.operator(op_temps)
+    omega0, phi = model.undamped_modes()
+    n, N = model.n, mop.split.size
+    start_q = np.zeros((n, N), dtype=complex)
+    start_q[:, :n] = phi.T
+    P = n_problems
+    s0 = np.tile(1j * omega0, P)
+    q0 = np.tile(start_q, (P, 1))
+    p = np.repeat(np.arange(P), n)
+    branches = continuation(mop.split, s0, q0, p, options)
+    results = []
+    for k in range(len(temps)):
+        T = temps[k]
+        mlist = tuple(_mode_from_branch(model, j + 1, branches[k * n + j], n, T, float(omega0[j]))
+                      for j in range(n))
+        sm = float(frequency_response(model, [mlist[0].omega], T).sum_of_drifts[0])
+        results.append(ModalResult(None if T is None else float(T), mlist, sm))
+    return results
+
+
+def modes(model, temperature=None, options: ContinuationOptions | None = None) -> ModalResult:
+    """Natural frequencies, damping ratios and mode shapes at one temperature.
+
+    Parameters
+    ----------
+    model : Model
+    temperature : float, optional
+        °C; the model's default if omitted.
+    options : ContinuationOptions, optional
+
+    Returns
+    -------
+    ModalResult
+    """
+    return modes_at(model, [model.resolve_temperature(temperature)], options)[0]

@@ -1,0 +1,255 @@
+"""A structure with damper groups and materials, and its operator ``D(s)``.
+
+The dynamic stiffness of the damped structure (eq. 10, 13) is::
+
+    D(s) = s² M + s C + K + Σ_g B_g(s; T) E_g E_gᵀ
+
+where group ``g`` holds identical dampers (one network ``B_g``) whose location
+vectors are the columns of ``E_g``, so that ``Σ_r L_r = E_g E_gᵀ``.
+
+For eigenvalues, a group whose network has poles (a series link: VsB, KsB …)
+gets internal degrees of freedom ``y = (N_g/D_g) E_gᵀ q``, one per damper,
+giving a pole-free operator of size ``n + m``::
+
+    [ s²M + sC + K     κ E_g        ] [q]
+    [ −N_g(s) E_gᵀ     D_g(s) κ I   ] [ỹ] = 0
+
+(rows of the second block scaled to order one).  Its eigenvalues are those of
+``D(s)`` and, in addition, the damper's own modes; at homotopy parameter 0 its
+structural eigenvectors are ``(φ_j, 0)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import scipy.linalg
+
+from .errors import InputError
+from .nep.split import SplitOperator, Term, monomial
+from .rheology import Network
+from .structure import Structure, location_vector
+from .temperature import Material
+
+__all__ = ["DamperGroup", "Model", "ModelOperator"]
+
+
+@dataclass(frozen=True, eq=False)
+class DamperGroup:
+    """Identical dampers sharing one rheological network.
+
+    Parameters
+    ----------
+    network : Network
+        Transfer function ``B(s)`` of one damper at the reference temperature.
+    placements : sequence of (int, int)
+        Degrees of freedom each damper joins (1-based, 0 = ground).
+    material : Material, optional
+        Material of the viscoelastic elements; none means no temperature
+        dependence.
+    label : str
+        Name shown in tables (the model name, say ``"KsB"``).
+    """
+
+    network: Network
+    placements: tuple
+    material: Material | None = None
+    label: str = ""
+
+    def __post_init__(self):
+        if len(self.placements) == 0:
+            raise InputError("dampers", "a damper group needs at least one placement")
+        object.__setattr__(self, "placements", tuple(tuple(int(d) for d in pl) for pl in self.placements))
+
+    def location(self, n: int) -> np.ndarray:
+        """Location vectors as columns, shape (n, number of dampers)."""
+        return np.column_stack([location_vector(n, pl) for pl in self.placements])
+
+    def shift_factor(self, temperature):
+        """Shift factor ``a_T`` of the group's material (1 without one, or at ``None``)."""
+        if self.material is None or temperature is None:
+            return np.ones(np.shape(temperature)) if temperature is not None else 1.0
+        return self.material.shift_factor(temperature)
+
+
+@dataclass(frozen=True)
+class ModelOperator:
+    """The eigenproblem of a model at a batch of temperatures.
+
+    Attributes
+    ----------
+    split : SplitOperator
+        The (augmented) operator, one problem per temperature.
+    n : int
+        Structural degrees of freedom; the first ``n`` components of an
+        eigenvector of ``split``.
+    internal : tuple of (int, int, int)
+        ``(group index, first row, number of rows)`` of each block of internal
+        damper degrees of freedom.
+    """
+
+    split: SplitOperator
+    n: int
+    internal: tuple
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """A structure, its damper groups, and a default analysis temperature.
+
+    Parameters
+    ----------
+    structure : Structure
+    dampers : sequence of DamperGroup
+    temperature : float, optional
+        Default analysis temperature, °C.  Without one every material is at
+        its reference temperature.
+    """
+
+    structure: Structure
+    dampers: tuple = ()
+    temperature: float | None = None
+    _undamped: list = field(default_factory=list, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "dampers", tuple(self.dampers))
+        for g, group in enumerate(self.dampers):
+            for pl in group.placements:
+                location_vector(self.n, pl, field=f"dampers[{g + 1}].between")
+
+    @property
+    def n(self) -> int:
+        """Number of structural degrees of freedom."""
+        return self.structure.n
+
+    def with_temperature(self, temperature: float | None) -> "Model":
+        """The same model with another default temperature."""
+        return replace(self, temperature=temperature)
+
+    def resolve_temperature(self, temperature=None):
+        """``temperature`` if given, else the model's default (may be None)."""
+        return self.temperature if temperature is None else temperature
+
+    # -- undamped structure --------------------------------------------------
+    def undamped_modes(self):
+        """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes."""
+        if not self._undamped:
+            lam, phi = scipy.linalg.eigh(self.structure.stiffness, self.structure.mass)
+            self._undamped.append((np.sqrt(lam), phi))
+        return self._undamped[0]
+
+    # -- transfer functions ----------------------------------------------------
+    def shift_factors(self, temperatures) -> np.ndarray:
+        """Shift factors ``a_T``, shape (groups, temperatures)."""
+        temps = np.atleast_1d(np.asarray(temperatures, dtype=float)) if temperatures is not None else None
+        rows = []
+        for g, group in enumerate(self.dampers):
+            if temps is None or group.material is None:
+                rows.append(np.ones(1 if temps is None else len(temps)))
+            else:
+                try:
+                    rows.append(np.atleast_1d(group.material.shift_factor(temps)))
+                except InputError as err:
+                    raise InputError("temperature", f"{err.message} (material {group.material.name!r})") from None
+        return np.array(rows).reshape(len(self.dampers), -1)
+
+    def dynamic_stiffness(self, s, temperature=None) -> np.ndarray:
+        """``D(s)`` of eq. 13 at points ``s`` (reduced: no internal DOFs).
+
+        Parameters
+        ----------
+        s : array_like of complex, shape (W,)
+        temperature : float, optional
+            °C; the model's default if omitted.
+
+        Returns
+        -------
+        ndarray, shape (W, n, n)
+        """
+        T = self.resolve_temperature(temperature)
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        st = self.structure
+        D = (s**2)[:, None, None] * st.mass + st.stiffness[None, :, :]
+        if st.damping is not None:
+            D = D + s[:, None, None] * st.damping
+        shifts = self.shift_factors(None if T is None else [T])[:, 0]
+        for group, a in zip(self.dampers, shifts):
+            E = group.location(self.n)
+            D = D + group.network(s, a)[:, None, None] * (E @ E.T)
+        return D
+
+    # -- eigenproblem ------------------------------------------------------------
+    def operator(self, temperatures=None) -> ModelOperator:
+        """The split operator of the eigenproblem at one or more temperatures.
+
+        Parameters
+        ----------
+        temperatures : float or sequence of float, optional
+            °C; problem ``p`` of the operator is ``temperatures[p]``.  The
+            model's default temperature if omitted.
+        """
+        if temperatures is None:
+            temperatures = self.temperature
+        temps = None if temperatures is None else np.atleast_1d(np.asarray(temperatures, dtype=float))
+        shifts = self.shift_factors(temps)
+        P = shifts.shape[1]
+        st = self.structure
+        n = self.n
+        series = [g for g, grp in enumerate(self.dampers) if grp.network.has_poles]
+        sizes = {g: len(self.dampers[g].placements) for g in series}
+        N = n + sum(sizes.values())
+
+        def pad(A):
+            out = np.zeros((N, N))
+            out[:n, :n] = A
+            return out
+
+        omega_ref = float(self.undamped_modes()[0][0])
+        terms = [Term(pad(st.mass), monomial(2), False, "mass")]
+        stiff = pad(st.stiffness)
+        internal = []
+        row = n
+        for g in series:
+            group = self.dampers[g]
+            E = group.location(n)
+            m = sizes[g]
+            ref = group.network.parts(np.array([1j * omega_ref]), shifts[g, :1])
+            n_ref = abs(ref.N[0]) or 1.0
+            d_ref = abs(ref.D[0]) or 1.0
+            kappa = n_ref / d_ref
+            stiff[:n, row:row + m] = kappa * E
+            lower = np.zeros((N, N))
+            lower[row:row + m, :n] = -E.T
+            ident = np.zeros((N, N))
+            ident[row:row + m, row:row + m] = np.eye(m)
+            terms.append(Term(lower, _network_part(group.network, shifts[g], "N", 1.0 / n_ref), True,
+                              f"dampers[{g + 1}] numerator"))
+            terms.append(Term(ident, _network_part(group.network, shifts[g], "D", 1.0 / d_ref), False,
+                              f"dampers[{g + 1}] denominator"))
+            internal.append((g, row, m))
+            row += m
+        terms.insert(1, Term(stiff, monomial(0), False, "stiffness"))
+        if st.damping is not None:
+            terms.append(Term(pad(st.damping), monomial(1), True, "damping"))
+        for g, group in enumerate(self.dampers):
+            if g in sizes:
+                continue
+            E = group.location(n)
+            terms.append(Term(pad(E @ E.T), _network_part(group.network, shifts[g], "N", 1.0), True,
+                              f"dampers[{g + 1}]"))
+        real = all(grp.network.is_real for grp in self.dampers)
+        return ModelOperator(SplitOperator(terms, n_problems=P, real=real), n, tuple(internal))
+
+
+def _network_part(network: Network, shifts: np.ndarray, which: str, scale: float):
+    """Scalar function ``scale * N(s)`` or ``scale * D(s)`` of a network, per problem."""
+    shifts = np.asarray(shifts, dtype=float)
+
+    def fn(s, p):
+        parts = network.parts(s, shifts[p])
+        if which == "N":
+            return scale * parts.N, scale * parts.dN
+        return scale * parts.D, scale * parts.dD
+
+    return fn

@@ -1,0 +1,109 @@
+"""Frequency response to harmonic ground acceleration (eqs. 14–17).
+
+For a unit ground acceleration ``a_g = e^{iωt}`` the steady-state displacements
+relative to the ground are::
+
+    H(ω) = −D(iω)⁻¹ M r_p
+
+with the allocation vector ``r_p`` (ones for a shear frame).  The drift of
+storey ``i`` is ``ΔH_i = |H_i − H_{i−1}|`` with ``H_0 = 0``, and the sum of
+drifts ``S_m(ω) = Σ_i ΔH_i``.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["FrequencyResponse", "frequency_response", "sum_of_drifts"]
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Displacement response to unit harmonic ground acceleration.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (W,)
+        Excitation frequencies, rad/s.
+    displacement : ndarray of complex, shape (W, n)
+        ``H_i(ω)``, m per m/s² of ground acceleration (i.e. s²).
+    temperature : float or None
+        °C.
+    """
+
+    omega: np.ndarray
+    displacement: np.ndarray
+    temperature: float | None = None
+
+    @property
+    def drift(self) -> np.ndarray:
+        """``ΔH_i = |H_i − H_{i−1}|`` (``H_0 = 0``), shape (W, n), s²."""
+        H = self.displacement
+        return np.abs(np.diff(H, axis=1, prepend=0.0))
+
+    @property
+    def sum_of_drifts(self) -> np.ndarray:
+        """``S_m(ω) = Σ_i ΔH_i``, shape (W,), s²."""
+        return self.drift.sum(axis=1)
+
+    def columns(self) -> list[str]:
+        """CSV column names: ``omega, displacement_1..n, drift_1..n, sum_of_drifts``."""
+        n = self.displacement.shape[1]
+        return (["omega"] + [f"displacement_{i}" for i in range(1, n + 1)]
+                + [f"drift_{i}" for i in range(1, n + 1)] + ["sum_of_drifts"])
+
+    def to_array(self) -> np.ndarray:
+        """The CSV table as a float array, shape (W, 2n + 2)."""
+        return np.column_stack([self.omega, np.abs(self.displacement), self.drift, self.sum_of_drifts])
+
+    def to_csv(self) -> str:
+        """CSV text with a header line, one row per frequency."""
+        buf = io.StringIO()
+        buf.write(",".join(self.columns()) + "\n")
+        for row in self.to_array():
+            buf.write(",".join(repr(float(v)) for v in row) + "\n")
+        return buf.getvalue()
+
+
+def frequency_response(model, omega, temperature=None, influence=None) -> FrequencyResponse:
+    """Displacements ``H(ω)`` for unit harmonic ground acceleration (eq. 16).
+
+    Parameters
+    ----------
+    model : Model
+    omega : array_like, shape (W,)
+        Excitation frequencies, rad/s (non-negative).
+    temperature : float, optional
+        °C; the model's default if omitted.
+    influence : array_like, shape (n,), optional
+        Allocation vector ``r_p``; ones by default.
+
+    Returns
+    -------
+    FrequencyResponse
+    """
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    if not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise InputError("omega", "frequencies must be finite and not negative")
+    n = model.n
+    r = np.ones(n) if influence is None else np.asarray(influence, dtype=float)
+    if r.shape != (n,):
+        raise InputError("influence", f"must have {n} entries")
+    T = model.resolve_temperature(temperature)
+    D = model.dynamic_stiffness(1j * w, T)
+    rhs = -(model.structure.mass @ r)
+    try:
+        H = np.linalg.solve(D, np.broadcast_to(rhs.astype(complex), (len(w), n))[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        raise InputError("omega", "D(iω) is singular at one of the frequencies (an undamped resonance)") from None
+    return FrequencyResponse(w, H, T)
+
+
+def sum_of_drifts(model, omega, temperature=None, influence=None) -> float:
+    """``S_m(ω)`` of eq. 17 at a single frequency ``omega`` (rad/s)."""
+    return float(frequency_response(model, [omega], temperature, influence).sum_of_drifts[0])
