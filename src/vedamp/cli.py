@@ -1,0 +1,170 @@
+"""The ``vedamp`` command line.
+
+A thin layer over the library: it parses options, reads model files and
+prints results.  A user's mistake ends with one line on stderr naming the
+field and exit status 2; a solver that does not converge, one line and exit
+status 1.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import click
+
+from .errors import ConvergenceError, InputError
+
+EXIT_USER_ERROR = 2
+EXIT_SOLVER_ERROR = 1
+
+
+def _fail(message: str, status: int):
+    click.echo(f"vedamp: error: {message}", err=True)
+    sys.exit(status)
+
+
+def parse_range(text: str, option: str, *, integer_count: bool = True):
+    """Parse ``START:STOP:N`` into ``(start, stop, n)``; raises InputError naming ``option``."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise InputError(option, f"expected START:STOP:N, got {text!r}")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise InputError(option, f"START and STOP must be numbers, got {text!r}") from None
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise InputError(option, f"N must be a whole number, got {parts[2]!r}") from None
+    import math
+
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise InputError(option, "START and STOP must be finite")
+    if count < 1:
+        raise InputError(option, f"N must be at least 1, got {count}")
+    if count == 1 and start != stop:
+        raise InputError(option, "with N = 1, START and STOP must be equal")
+    return start, stop, count
+
+
+def _load(path):
+    from .modelfile import load_model
+
+    return load_model(path)
+
+
+def _check_temperature(value):
+    import math
+
+    if value is not None and not math.isfinite(value):
+        raise InputError("--temperature", "must be finite")
+    return value
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="vedamp")
+def cli():
+    """Dynamics of structures with temperature-dependent fractional VE dampers and inerters.
+
+    Start with `vedamp demo`, or `vedamp example > model.toml` and then
+    `vedamp modes model.toml`.
+    """
+
+
+@cli.command()
+@click.argument("model", metavar="MODEL")
+@click.option("--temperature", "-T", type=float, default=None, help="Temperature in °C (default: the model's).")
+@click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
+def modes(model, temperature, fmt):
+    """Natural frequencies, damping ratios and sum of drifts of MODEL (a TOML file)."""
+    from .modal import modes as solve
+
+    m = _load(model)
+    result = solve(m, _check_temperature(temperature))
+    if fmt == "json":
+        click.echo(result.to_json(indent=2))
+    else:
+        click.echo(result.table())
+
+
+@cli.command()
+@click.argument("model", metavar="MODEL")
+@click.option("--temperature", "-T", type=float, default=None, help="Temperature in °C (default: the model's).")
+@click.option("--omega", required=True, metavar="START:STOP:N",
+              help="Excitation frequencies in rad/s: N points from START to STOP.")
+@click.option("--format", "fmt", type=click.Choice(["table", "csv"]), default="table", show_default=True)
+def frf(model, temperature, omega, fmt):
+    """Frequency response of MODEL to unit harmonic ground acceleration.
+
+    Displacements |H_i| (s^2), drifts |H_i - H_(i-1)| and their sum, per frequency.
+    """
+    import numpy as np
+
+    from .response import frequency_response
+
+    start, stop, count = parse_range(omega, "--omega")
+    if start < 0 or stop < 0:
+        raise InputError("--omega", "frequencies must not be negative")
+    m = _load(model)
+    res = frequency_response(m, np.linspace(start, stop, count), _check_temperature(temperature))
+    if fmt == "csv":
+        click.echo(res.to_csv(), nl=False)
+        return
+    n = m.n
+    header = ["omega [rad/s]"] + [f"|H_{i}|" for i in range(1, n + 1)] + ["S_m [s^2]"]
+    click.echo("  ".join(f"{h:>12}" for h in header))
+    for w, H, sm in zip(res.omega, np.abs(res.displacement), res.sum_of_drifts):
+        click.echo("  ".join(f"{v:>12.6g}" for v in [w, *H, sm]))
+
+
+@cli.command()
+def example():
+    """Print the paper's model file, to start from."""
+    from .modelfile import example_text
+
+    click.echo(example_text(), nl=False)
+
+
+@cli.command()
+@click.option("--temperature", "-T", "temperatures", type=float, multiple=True,
+              help="Temperatures in °C (repeatable; default 0, 12, 20, 30, 40).")
+def demo(temperatures):
+    """The paper's five-storey frame with each of the six damper models.
+
+    Prints omega_1, the damping ratios of the first two modes and the sum of
+    drifts S_m(omega_1) at a few temperatures.
+    """
+    from .demo import run_demo
+
+    click.echo(run_demo(list(temperatures) or None))
+
+
+def main(argv=None):
+    """Entry point of the ``vedamp`` script."""
+    try:
+        status = cli.main(args=argv, prog_name="vedamp", standalone_mode=False)
+        if isinstance(status, int) and status:
+            sys.exit(status)
+    except click.exceptions.NoArgsIsHelpError as err:  # pragma: no cover - click >= 8.2
+        click.echo(err.ctx.get_help())
+        sys.exit(EXIT_USER_ERROR)
+    except click.UsageError as err:
+        prefix = ""
+        if err.ctx is not None and err.ctx.command is not None and err.ctx.info_name != "vedamp":
+            prefix = f"{err.ctx.info_name}: "
+        _fail(prefix + " ".join(err.format_message().split()), EXIT_USER_ERROR)
+    except click.exceptions.Abort:
+        _fail("aborted", 130)
+    except click.ClickException as err:
+        _fail(" ".join(err.format_message().split()), err.exit_code or EXIT_USER_ERROR)
+    except InputError as err:
+        _fail(str(err), EXIT_USER_ERROR)
+    except ConvergenceError as err:
+        _fail(f"solver did not converge: {err}", EXIT_SOLVER_ERROR)
+    except BrokenPipeError:  # pragma: no cover - e.g. `vedamp frf ... | head`
+        sys.exit(0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
