@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import ConvergenceError
 from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, ContinuationOptions, continuation
-from .response import frequency_response
+from .response import sum_of_drifts_at
 
 __all__ = ["Mode", "ModalResult", "modes", "modes_at"]
 
@@ -168,38 +168,53 @@ def _normalised(v):
     return v / v[k] if v[k] != 0 else v
 
 
-def _reduced_residual(model, s, q, temperature):
-    """Relative residual of eq. 10 for the structural part ``q``."""
+def reduced_residuals(model, s, Q, temperature):
+    """Relative residuals of eq. 10 for structural eigenpairs.
+
+    Parameters
+    ----------
+    model : Model
+    s : ndarray of complex, shape (B,)
+    Q : ndarray of complex, shape (B, n)
+        Structural parts of the eigenvectors.
+    temperature : float, array_like of shape (B,), or None
+        °C, one for all pairs or one per pair.
+
+    Returns
+    -------
+    ndarray, shape (B,)
+        ``‖D(s)q‖ / ((|s|²‖M‖ + |s|‖C‖ + ‖K‖ + Σ_g |B_g(s)| ‖E_g E_gᵀ‖) ‖q‖)``.
+    """
     st = model.structure
-    D = model.dynamic_stiffness([s], temperature)[0]
-    scale = abs(s) ** 2 * np.linalg.norm(st.mass) + np.linalg.norm(st.stiffness)
+    s = np.asarray(s, dtype=complex)
+    D = model.dynamic_stiffness(s, temperature)
+    scale = np.abs(s) ** 2 * np.linalg.norm(st.mass) + np.linalg.norm(st.stiffness)
     if st.damping is not None:
-        scale += abs(s) * np.linalg.norm(st.damping)
-    shifts = model.shift_factors(None if temperature is None else [temperature])[:, 0]
+        scale = scale + np.abs(s) * np.linalg.norm(st.damping)
+    if temperature is None:
+        shifts = np.ones((len(model.dampers), len(s)))
+    else:
+        shifts = model.shift_factors(np.broadcast_to(np.asarray(temperature, dtype=float), s.shape))
     for group, a in zip(model.dampers, shifts):
         E = group.location(model.n)
-        scale += abs(complex(group.network(np.array([s]), a)[0])) * np.linalg.norm(E @ E.T)
-    return float(np.linalg.norm(D @ q) / (scale * np.linalg.norm(q)))
+        scale = scale + np.abs(group.network(s, a)) * np.linalg.norm(E @ E.T)
+    r = np.linalg.norm(np.einsum("bij,bj->bi", D, Q), axis=1)
+    return r / (scale * np.linalg.norm(Q, axis=1))
 
 
-def _mode_from_branch(model, number, branch, n, temperature, omega0):
-    if branch.status == FAILED:
-        raise ConvergenceError(f"mode {number}: {branch.message}", mode=number, last=branch)
-    if branch.status == OVERDAMPED:
-        r1, r2 = branch.real_roots
+def _mode(number, br, n, residual, omega0):
+    """One Mode from the end of its continuation branch."""
+    q = _normalised(br.vector[:n])
+    if br.status == OVERDAMPED:
+        r1, r2 = br.real_roots
         omega = math.sqrt(r1 * r2)
-        gamma = -(r1 + r2) / (2.0 * omega)
-        q = branch.vector[:n]
-        return Mode(number, complex(r1), _normalised(q), omega, gamma, True,
-                    _reduced_residual(model, complex(r1), q, temperature), (r1, r2),
-                    branch.message, omega0)
-    if branch.status == BRANCH_CUT:
-        s = complex(branch.eigenvalue.real, 0.0)
-        return Mode(number, s, _normalised(branch.vector[:n]), abs(s), 1.0, True, None, (), branch.message, omega0)
-    s = complex(branch.eigenvalue)
-    q = branch.vector[:n]
-    return Mode(number, s, _normalised(q), abs(s), -s.real / abs(s), False,
-                _reduced_residual(model, s, q, temperature), (), "", omega0)
+        return Mode(number, complex(r1), q, omega, -(r1 + r2) / (2.0 * omega), True, residual, (r1, r2),
+                    br.message, omega0)
+    if br.status == BRANCH_CUT:
+        s = complex(br.eigenvalue.real, 0.0)
+        return Mode(number, s, q, abs(s), 1.0, True, None, (), br.message, omega0)
+    s = complex(br.eigenvalue)
+    return Mode(number, s, q, abs(s), -s.real / abs(s), False, residual, (), "", omega0)
 
 
 def modes_at(model, temperatures, options: ContinuationOptions | None = None) -> list[ModalResult]:
@@ -243,14 +258,30 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None) ->
     q0 = np.tile(start_q, (P, 1))
     p = np.repeat(np.arange(P), n)
     branches = continuation(mop.split, s0, q0, p, options)
-    results = []
-    for k in range(len(temps)):
-        T = temps[k]
-        mlist = tuple(_mode_from_branch(model, j + 1, branches[k * n + j], n, T, float(omega0[j]))
-                      for j in range(n))
-        sm = float(frequency_response(model, [mlist[0].omega], T).sum_of_drifts[0])
-        results.append(ModalResult(None if T is None else float(T), mlist, sm))
-    return results
+    for b, br in enumerate(branches):
+        if br.status == FAILED:
+            where = "" if temps[b // n] is None else f" at {temps[b // n]:g} °C"
+            raise ConvergenceError(f"mode {b % n + 1}{where}: {br.message}", mode=b % n + 1, last=br)
+    # residuals of every eigenpair (both roots of an overdamped pair) in one batch
+    points, vectors, owner, point_temps = [], [], [], []
+    for b, br in enumerate(branches):
+        pairs = (zip(br.real_roots, br.real_vectors) if br.status == OVERDAMPED
+                 else [(br.eigenvalue, br.vector)] if br.status == CONVERGED else [])
+        for root, vec in pairs:
+            points.append(complex(root))
+            vectors.append(vec[:n])
+            owner.append(b)
+            point_temps.append(temps[b // n])
+    residual = [None] * len(branches)
+    if points:
+        T_arg = None if op_temps is None else np.array(point_temps, dtype=float)
+        for b, r in zip(owner, reduced_residuals(model, np.array(points), np.array(vectors), T_arg)):
+            residual[b] = max(residual[b] or 0.0, float(r))
+    all_modes = [_mode(b % n + 1, br, n, residual[b], float(omega0[b % n])) for b, br in enumerate(branches)]
+    omega1 = np.array([all_modes[k * n].omega for k in range(len(temps))])
+    sm = sum_of_drifts_at(model, omega1, op_temps)
+    return [ModalResult(None if temps[k] is None else float(temps[k]), tuple(all_modes[k * n:(k + 1) * n]),
+                        float(sm[k])) for k in range(len(temps))]
 
 
 def modes(model, temperature=None, options: ContinuationOptions | None = None) -> ModalResult:

@@ -56,6 +56,7 @@ class DamperGroup:
     placements: tuple
     material: Material | None = None
     label: str = ""
+    _locations: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         if len(self.placements) == 0:
@@ -63,8 +64,13 @@ class DamperGroup:
         object.__setattr__(self, "placements", tuple(tuple(int(d) for d in pl) for pl in self.placements))
 
     def location(self, n: int) -> np.ndarray:
-        """Location vectors as columns, shape (n, number of dampers)."""
-        return np.column_stack([location_vector(n, pl) for pl in self.placements])
+        """Location vectors as columns, shape (n, number of dampers); read-only."""
+        cached = self._locations.get(n)
+        if cached is None:
+            cached = np.column_stack([location_vector(n, pl) for pl in self.placements])
+            cached.setflags(write=False)
+            self._locations[n] = cached
+        return cached
 
     def shift_factor(self, temperature):
         """Shift factor ``a_T`` of the group's material (1 without one, or at ``None``)."""
@@ -160,8 +166,9 @@ class Model:
         Parameters
         ----------
         s : array_like of complex, shape (W,)
-        temperature : float, optional
-            °C; the model's default if omitted.
+        temperature : float or array_like of shape (W,), optional
+            °C, one for all points or one per point; the model's default if
+            omitted.
 
         Returns
         -------
@@ -173,7 +180,10 @@ class Model:
         D = (s**2)[:, None, None] * st.mass + st.stiffness[None, :, :]
         if st.damping is not None:
             D = D + s[:, None, None] * st.damping
-        shifts = self.shift_factors(None if T is None else [T])[:, 0]
+        if T is None:
+            shifts = np.ones((len(self.dampers), 1))
+        else:
+            shifts = self.shift_factors(np.broadcast_to(np.asarray(T, dtype=float), s.shape))
         for group, a in zip(self.dampers, shifts):
             E = group.location(self.n)
             D = D + group.network(s, a)[:, None, None] * (E @ E.T)

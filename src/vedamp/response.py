@@ -19,7 +19,7 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["FrequencyResponse", "frequency_response", "sum_of_drifts"]
+__all__ = ["FrequencyResponse", "frequency_response", "sum_of_drifts", "sum_of_drifts_at"]
 
 
 @dataclass(frozen=True)
@@ -107,3 +107,30 @@ def frequency_response(model, omega, temperature=None, influence=None) -> Freque
 def sum_of_drifts(model, omega, temperature=None, influence=None) -> float:
     """``S_m(ω)`` of eq. 17 at a single frequency ``omega`` (rad/s)."""
     return float(frequency_response(model, [omega], temperature, influence).sum_of_drifts[0])
+
+
+def sum_of_drifts_at(model, omega, temperature=None, influence=None) -> np.ndarray:
+    """``S_m`` at pairs of frequency and temperature, solved as one batch.
+
+    Parameters
+    ----------
+    model : Model
+    omega : array_like, shape (W,)
+        Frequencies, rad/s.
+    temperature : float, array_like of shape (W,), or None
+        °C, one for all or one per frequency.
+    influence : array_like, shape (n,), optional
+        Allocation vector ``r_p``; ones by default.
+
+    Returns
+    -------
+    ndarray, shape (W,)
+        Sum of drifts, s².
+    """
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    n = model.n
+    r = np.ones(n) if influence is None else np.asarray(influence, dtype=float)
+    D = model.dynamic_stiffness(1j * w, model.resolve_temperature(temperature))
+    rhs = np.broadcast_to(-(model.structure.mass @ r).astype(complex), (len(w), n))
+    H = np.linalg.solve(D, rhs[..., None])[..., 0]
+    return np.abs(np.diff(H, axis=1, prepend=0.0)).sum(axis=1)

@@ -136,13 +136,16 @@ def _bordered(T, col, c):
     return J
 
 
-def _newton(op, s, q, t, p, c, tol, max_iter):
-    """Newton on ``T(s,t) q = 0, c^H q = 1`` for a batch; ``t`` fixed.
+def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s"):
+    """Newton's method on ``T(s,t) q = 0, c^H q = 1`` for a batch.
 
-    Returns the updated ``s, q``, a convergence mask and the iteration counts.
+    ``unknown`` is ``"s"`` (``t`` fixed: the eigenvalue problem) or ``"t"``
+    (``s`` fixed, real: where on the homotopy a real ``s`` is an eigenvalue).
+    Returns the updated ``s, q, t``, a convergence mask and iteration counts.
     """
     s = s.copy()
     q = q.copy()
+    t = np.array(t, dtype=float)
     B = len(s)
     done = np.zeros(B, dtype=bool)
     bad = np.zeros(B, dtype=bool)
@@ -152,24 +155,28 @@ def _newton(op, s, q, t, p, c, tol, max_iter):
         if not live.any():
             break
         idx = np.nonzero(live)[0]
-        T, dT, _ = op.matrices(s[idx], t[idx], p[idx])
+        T, dT, Tt = op.matrices(s[idx], t[idx], p[idx], "T dT" if unknown == "s" else "T Tt")
         qi = q[idx]
         r = np.einsum("bij,bj->bi", T, qi)
         g = np.einsum("bi,bi->b", np.conj(c[idx]), qi) - 1.0
-        J = _bordered(T, np.einsum("bij,bj->bi", dT, qi), c[idx])
-        x, ok = _solve(J, -np.concatenate([r, g[:, None]], axis=1))
+        col = np.einsum("bij,bj->bi", dT if unknown == "s" else Tt, qi)
+        x, ok = _solve(_bordered(T, col, c[idx]), -np.concatenate([r, g[:, None]], axis=1))
         bad[idx[~ok]] = True
         idx, x = idx[ok], x[ok]
         q[idx] += x[:, :-1]
-        s[idx] += x[:, -1]
         iters[idx] += 1
-        step_s = np.abs(x[:, -1])
+        if unknown == "s":
+            s[idx] += x[:, -1]
+            step = np.abs(x[:, -1]) / np.maximum(np.abs(s[idx]), 1e-300)
+        else:
+            t[idx] += x[:, -1].real
+            step = np.abs(x[:, -1].real) / np.maximum(np.abs(t[idx]), 1.0)
         step_q = np.linalg.norm(x[:, :-1], axis=1) / np.maximum(np.linalg.norm(q[idx], axis=1), 1e-300)
-        conv = (step_s <= tol * np.maximum(np.abs(s[idx]), 1e-300)) & (step_q <= max(np.sqrt(tol), 1e3 * tol))
+        conv = (step <= tol) & (step_q <= max(np.sqrt(tol), 1e3 * tol))
         done[idx[conv]] = True
-        blown = ~np.isfinite(s[idx]) | (np.abs(s[idx]) > 1e150)
+        blown = ~np.isfinite(s[idx]) | (np.abs(s[idx]) > 1e150) | ~np.isfinite(t[idx])
         bad[idx[blown]] = True
-    return s, q, done & ~bad, iters
+    return s, q, t, done & ~bad, iters
 
 
 def _mac(a, b):
@@ -177,6 +184,156 @@ def _mac(a, b):
     num = np.abs(np.einsum("bi,bi->b", np.conj(a), b)) ** 2
     den = np.einsum("bi,bi->b", np.conj(a), a).real * np.einsum("bi,bi->b", np.conj(b), b).real
     return num / np.maximum(den, 1e-300)
+
+
+def _normaliser(q):
+    return q / np.einsum("bi,bi->b", np.conj(q), q)[:, None]
+
+
+MEETING = "meeting"  # internal: a real problem's branch next to the real axis
+
+
+def _path(op, s, q, t, p, opt, real, allow_switch):
+    """Predictor–corrector from each branch's ``t`` to 1 (batched).
+
+    Returns ``s, q, t, status, messages, steps``; status is CONVERGED,
+    MEETING (a real problem's pair about to meet on the real axis),
+    BRANCH_CUT or FAILED.
+    """
+    B = len(s)
+    s, q, t = s.copy(), q.copy(), np.array(t, dtype=float)
+    c = _normaliser(q)
+    h = np.full(B, opt.initial_step)
+    steps = np.zeros(B, dtype=int)
+    status = np.array([""] * B, dtype=object)
+    messages = [""] * B
+    active = t < 1.0
+    status[~active] = CONVERGED
+    for _ in range(opt.max_steps):
+        if not active.any():
+            break
+        a = np.nonzero(active)[0]
+        hh = np.minimum(h[a], 1.0 - t[a])
+        T, dT, Tt = op.matrices(s[a], t[a], p[a])
+        qa = q[a]
+        J = _bordered(T, np.einsum("bij,bj->bi", dT, qa), c[a])
+        rhs = np.concatenate([-np.einsum("bij,bj->bi", Tt, qa), np.zeros((len(a), 1))], axis=1)
+        tangent, ok_t = _solve(J, rhs)
+        s_pred = s[a] + hh * tangent[:, -1]
+        q_pred = qa + hh[:, None] * tangent[:, :-1]
+        t_new = t[a] + hh
+        s_c, q_c, _, conv, iters = _newton(op, s_pred, q_pred, t_new, p[a], c[a], opt.path_tol, opt.max_newton)
+        scale = np.abs(s[a])
+        ok = conv & ok_t
+        ok &= np.abs(s_c - s_pred) <= 0.1 * scale + 2.0 * np.abs(s_pred - s[a])
+        ok &= _mac(q_c, qa) >= 0.6
+        if real:
+            s_c = s_c.real.astype(complex)
+            q_c = q_c.real.astype(complex)
+            ok &= s_c.real < 0
+        else:
+            # on or below the real axis: the pair has met there (real
+            # problems) or crossed the branch cut (fractional ones)
+            ok &= s_c.imag > 1e-9 * np.abs(s_c)
+        acc = a[ok]
+        s[acc], q[acc], t[acc] = s_c[ok], q_c[ok], t_new[ok]
+        c[acc] = _normaliser(q[acc])
+        steps[acc] += 1
+        grow = np.where(iters[ok] <= 2, 2.0, np.where(iters[ok] <= 4, 1.3, 0.8))
+        h[acc] = np.minimum(hh[ok] * grow, opt.max_step)
+        finished = acc[t[acc] >= 1.0 - 1e-15]
+        t[finished] = 1.0
+        status[finished] = CONVERGED
+        active[finished] = False
+        rej = a[~ok]
+        h[rej] = 0.4 * hh[~ok]
+        near_axis = (np.abs(s[rej].imag) < opt.axis_ratio * np.abs(s[rej])) & (s[rej].real < 0)
+        if op.real and not real and allow_switch:
+            meet = rej[near_axis]
+            status[meet] = MEETING
+            active[meet] = False
+        collapsed = rej[(h[rej] < opt.min_step) & active[rej]]
+        for b in collapsed:
+            active[b] = False
+            close = abs(s[b].imag) < opt.axis_ratio * abs(s[b]) and s[b].real < 0
+            if close and op.real and not real:
+                status[b] = MEETING
+            elif close and not real:
+                status[b] = BRANCH_CUT
+                messages[b] = (
+                    f"the pair reached the branch cut of s^alpha (negative real axis) at homotopy "
+                    f"parameter t = {t[b]:.4g}; no eigenvalue of the principal sheet continues it"
+                )
+            else:
+                status[b] = FAILED
+                messages[b] = f"continuation step collapsed at homotopy parameter t = {t[b]:.4g}, s = {s[b]:.6g}"
+    for b in np.nonzero(active)[0]:
+        status[b] = FAILED
+        messages[b] = f"no convergence after {opt.max_steps} continuation steps (t = {t[b]:.4g})"
+    return s, q, t, status, messages, steps
+
+
+def _realify(q):
+    k = np.argmax(np.abs(q), axis=1)
+    v = q / q[np.arange(len(q)), k][:, None]
+    return v.real.astype(complex)
+
+
+def _meet(op, s_b, q_b, t_b, p, opt):
+    """Where a batch of pairs meets the real axis, and the two real branches leaving it.
+
+    On the real axis the eigenproblem is real and ``t(s)`` (the homotopy
+    parameter at which a real ``s`` is an eigenvalue) has a minimum ``t_f``
+    at the meeting point ``s_f``: the pair is complex for ``t < t_f`` and two
+    real roots ``s_f ± …`` for ``t > t_f``.
+
+    Returns
+    -------
+    kind : ndarray of str
+        ``"real"`` (meets before t = 1), ``"complex"`` (still complex at
+        t = 1) or ``"failed"``.
+    s_f, t_f : ndarray
+        Meeting point and homotopy parameter there.
+    starts : tuple
+        ``(s, q, t)`` of the two real branches (arrays of shape (2K,), the
+        right one first for each pair) for the ``"real"`` ones.
+    """
+    K = len(s_b)
+    q_r = _realify(q_b)
+    c = _normaliser(q_r)
+    w = np.maximum(np.abs(s_b.imag), 1e-7 * np.abs(s_b))
+    s0 = s_b.real.copy()
+    kind = np.array(["real"] * K, dtype=object)
+    offsets = np.array([-1.0, 0.0, 1.0])
+    q_mid, t_mid = q_r, t_b
+    for _ in range(2):
+        S = (s0[:, None] + offsets[None, :] * w[:, None]).ravel().astype(complex)
+        rep = lambda x: np.repeat(x, 3, axis=0)
+        _, qq, tt, conv, _ = _newton(op, S, rep(q_mid), rep(t_mid), rep(p), rep(c), 1e-12, 15, unknown="t")
+        tt = tt.reshape(K, 3)
+        conv = conv.reshape(K, 3).all(axis=1)
+        kind[~conv] = "failed"
+        curv = tt[:, 0] - 2 * tt[:, 1] + tt[:, 2]
+        shift = np.where(curv > 0, -0.5 * (tt[:, 2] - tt[:, 0]) / np.where(curv > 0, curv, 1.0), 0.0)
+        s0 = s0 + np.clip(shift, -2.0, 2.0) * w
+        q_mid = qq.reshape(K, 3, -1)[:, 1]
+        t_mid = tt[:, 1]
+        w = w / 4.0
+    _, q_f, t_f, conv, _ = _newton(op, s0.astype(complex), q_mid, t_mid, p, c, 1e-13, 15, unknown="t")
+    kind[~conv] = "failed"
+    kind[(_mac(q_f, q_b) < 0.8) & (kind == "real")] = "failed"
+    kind[(t_f >= 1.0) & (kind == "real")] = "complex"
+    # leave the meeting point far enough that t(s) is no longer flat: with
+    # t ≈ t_f + κ (s − s_f)², aim half-way from t_f to 1
+    kappa = np.where(curv > 0, curv / (2.0 * (4.0 * w) ** 2), 0.0)
+    delta = np.where(kappa > 0, np.sqrt(0.5 * np.abs(1.0 - t_f) / np.where(kappa > 0, kappa, 1.0)), 4.0 * w)
+    delta = np.clip(delta, 4.0 * w, 0.5 * np.abs(s0))
+    S = np.stack([s0 + delta, s0 - delta], axis=1).ravel().astype(complex)
+    rep = lambda x: np.repeat(x, 2, axis=0)
+    _, q2, t2, conv2, _ = _newton(op, S, rep(q_f), rep(t_f), rep(p), rep(c), 1e-12, 15, unknown="t")
+    conv2 = conv2.reshape(K, 2).all(axis=1) & (t2.reshape(K, 2) > rep(t_f).reshape(K, 2) - 1e-12).all(axis=1)
+    kind[(~conv2) & (kind == "real")] = "failed"
+    return kind, s0, t_f, (S, q2.real.astype(complex), t2)
 
 
 def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions | None = None):
@@ -204,231 +361,72 @@ def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions
     q = np.array(q0, dtype=complex).reshape(len(s), op.size)
     B = len(s)
     p = np.zeros(B, dtype=int) if p is None else np.asarray(p, dtype=int).ravel()
-    c = q / np.einsum("bi,bi->b", np.conj(q), q)[:, None]
-    t = np.zeros(B)
-    h = np.full(B, opt.initial_step)
-    steps = np.zeros(B, dtype=int)
-    status = np.array([""] * B, dtype=object)
-    messages = [""] * B
-    active = np.ones(B, dtype=bool)
+    s, q, t, status, messages, steps = _path(op, s, q, np.zeros(B), p, opt, real=False, allow_switch=True)
+    real_roots: dict[int, tuple] = {}
 
-    for _ in range(opt.max_steps):
-        if not active.any():
+    for attempt in range(2):
+        meet = np.nonzero(status == MEETING)[0]
+        if not len(meet):
             break
-        a = np.nonzero(active)[0]
-        hh = np.minimum(h[a], 1.0 - t[a])
-        T, dT, Tt = op.matrices(s[a], t[a], p[a])
-        qa = q[a]
-        J = _bordered(T, np.einsum("bij,bj->bi", dT, qa), c[a])
-        rhs = np.concatenate([-np.einsum("bij,bj->bi", Tt, qa), np.zeros((len(a), 1))], axis=1)
-        tangent, ok_t = _solve(J, rhs)
-        s_pred = s[a] + hh * tangent[:, -1]
-        q_pred = qa + hh[:, None] * tangent[:, :-1]
-        t_new = t[a] + hh
-        s_c, q_c, conv, iters = _newton(op, s_pred, q_pred, t_new, p[a], c[a], opt.path_tol, opt.max_newton)
-        scale = np.abs(s[a])
-        ok = conv & ok_t
-        ok &= np.abs(s_c - s_pred) <= 0.1 * scale + 2.0 * np.abs(s_pred - s[a])
-        ok &= _mac(q_c, qa) >= 0.6
-        # a corrected point on or below the real axis: the pair has met there
-        # (real problems) or crossed the branch cut (fractional ones)
-        ok &= s_c.imag > 1e-9 * np.abs(s_c)
-        acc = a[ok]
-        s[acc], q[acc], t[acc] = s_c[ok], q_c[ok], t_new[ok]
-        c[acc] = q[acc] / np.einsum("bi,bi->b", np.conj(q[acc]), q[acc])[:, None]
-        steps[acc] += 1
-        grow = np.where(iters[ok] <= 2, 2.0, np.where(iters[ok] <= 4, 1.3, 0.8))
-        h[acc] = np.minimum(hh[ok] * grow, opt.max_step)
-        finished = acc[t[acc] >= 1.0 - 1e-15]
-        t[finished] = 1.0
-        status[finished] = CONVERGED
-        active[finished] = False
-        rej = a[~ok]
-        h[rej] = 0.4 * hh[~ok]
-        for b in rej[h[rej] < opt.min_step]:
-            active[b] = False
-            near_axis = abs(s[b].imag) < opt.axis_ratio * abs(s[b]) and s[b].real < 0
-            if near_axis and op.real:
-                status[b] = OVERDAMPED
-            elif near_axis:
-                status[b] = BRANCH_CUT
-                messages[b] = (
-                    f"the pair reached the branch cut of s^alpha (negative real axis) at homotopy "
-                    f"parameter t = {t[b]:.4g}; no eigenvalue of the principal sheet continues it"
-                )
+        kind, s_f, t_f, (S, Q, Tm) = _meet(op, s[meet], q[meet], t[meet], p[meet], opt)
+        # still complex at t = 1: resume the complex path, without early switching
+        again = meet[kind == "complex"]
+        if len(again):
+            if attempt == 0:
+                out = _path(op, s[again], q[again], t[again], p[again], opt, real=False, allow_switch=False)
+                s[again], q[again], t[again] = out[0], out[1], out[2]
+                status[again] = out[3]
+                for i, b in enumerate(again):
+                    messages[b] = out[4][i]
+                steps[again] += out[5]
             else:
+                status[again] = FAILED
+                for b in again:
+                    messages[b] = f"near-critically damped pair at s = {s[b]:.6g} could not be resolved"
+        for b in meet[kind == "failed"]:
+            status[b] = FAILED
+            messages[b] = f"could not follow the pair onto the real axis near s = {s[b].real:.6g} (t = {t[b]:.4g})"
+        real = np.nonzero(kind == "real")[0]
+        if not len(real):
+            continue
+        rows = np.stack([2 * real, 2 * real + 1], axis=1).ravel()
+        pr = np.repeat(p[meet[real]], 2)
+        rs, rq, rt = S[rows], Q[rows], Tm[rows]
+        # branches that already passed t = 1 between the meeting point and their start
+        past = rt >= 1.0
+        if past.any():
+            sf = np.repeat(s_f[real], 2)[past]
+            tf = np.repeat(t_f[real], 2)[past]
+            guess = sf + (rs[past].real - sf) * np.sqrt((1.0 - tf) / (rt[past] - tf))
+            rs[past] = guess
+            rt[past] = 1.0
+        rs, rq, rt, rstatus, rmsg, _ = _path(op, rs, rq, rt, pr, opt, real=True, allow_switch=False)
+        rs, rq, _, conv, _ = _newton(op, rs, rq, np.ones(len(rs)), pr, _normaliser(rq), opt.final_tol, 30)
+        for i, b in enumerate(meet[real]):
+            pair = (2 * i, 2 * i + 1)
+            if any(rstatus[j] != CONVERGED or not conv[j] or abs(rs[j].imag) > 0 for j in pair):
                 status[b] = FAILED
-                messages[b] = f"continuation step collapsed at homotopy parameter t = {t[b]:.4g}, s = {s[b]:.6g}"
-    for b in np.nonzero(active)[0]:
-        status[b] = FAILED
-        messages[b] = f"no convergence after {opt.max_steps} continuation steps (t = {t[b]:.4g})"
+                why = next((rmsg[j] for j in pair if rmsg[j]), "real root did not converge")
+                messages[b] = f"overdamped pair met at s = {s_f[real][i]:.6g}: {why}"
+                continue
+            roots = [rs[j].real for j in pair]
+            order = np.argsort(np.abs(roots))
+            real_roots[b] = (tuple(float(roots[j]) for j in order), tuple(rq[pair[j]] for j in order))
+            status[b] = OVERDAMPED
+            messages[b] = f"the pair met on the real axis at t = {t_f[real][i]:.4g}, s = {s_f[real][i]:.6g}"
 
-    branches: list[Branch] = []
     done = np.nonzero(status == CONVERGED)[0]
     if len(done):
-        s_f, q_f, conv, _ = _newton(op, s[done], q[done], np.ones(len(done)), p[done], c[done], opt.final_tol, 4)
-        use = np.ones(len(done), dtype=bool)
-        # keep the polished point unless polishing went astray
-        use &= np.abs(s_f - s[done]) <= 1e-6 * np.abs(s[done])
-        s[done[use]], q[done[use]] = s_f[use], q_f[use]
+        s_p, q_p, _, _, _ = _newton(op, s[done], q[done], np.ones(len(done)), p[done], _normaliser(q[done]),
+                                    opt.final_tol, 4)
+        use = np.abs(s_p - s[done]) <= 1e-6 * np.abs(s[done])  # unless polishing went astray
+        s[done[use]], q[done[use]] = s_p[use], q_p[use]
+    branches = []
     for b in range(B):
         if status[b] == OVERDAMPED:
-            branches.append(_real_axis(op, s[b], q[b], t[b], p[b], steps[b], opt))
+            roots, vecs = real_roots[b]
+            branches.append(Branch(OVERDAMPED, complex(roots[0]), vecs[0], 1.0, int(steps[b]),
+                                   real_roots=roots, real_vectors=vecs, message=messages[b]))
         else:
-            branches.append(Branch(status[b], s[b], q[b], float(t[b]), int(steps[b]), message=messages[b]))
+            branches.append(Branch(str(status[b]), s[b], q[b], float(t[b]), int(steps[b]), message=messages[b]))
     return branches
-
-
-# -- the real axis -----------------------------------------------------------------
-
-
-def _newton_t(op, s, q, t, p, c, tol=1e-12, max_iter=12):
-    """Real Newton on ``(q, t)`` at fixed real ``s``: ``T(s,t) q = 0, c·q = 1``."""
-    s_arr = np.array([s], dtype=complex)
-    p_arr = np.array([p])
-    for it in range(max_iter):
-        T, _, Tt = op.matrices(s_arr, np.array([t]), p_arr)
-        T, Tt = T[0].real, Tt[0].real
-        n = len(q)
-        J = np.zeros((n + 1, n + 1))
-        J[:n, :n] = T
-        J[:n, n] = Tt @ q
-        J[n, :n] = c
-        F = np.concatenate([T @ q, [c @ q - 1.0]])
-        try:
-            x = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
-            return q, t, False, it
-        if not np.all(np.isfinite(x)):
-            return q, t, False, it
-        q = q + x[:n]
-        t = t + x[n]
-        if abs(x[n]) <= tol * max(1.0, abs(t)) and np.linalg.norm(x[:n]) <= 1e-8 * np.linalg.norm(q):
-            return q, t, True, it + 1
-    return q, t, False, max_iter
-
-
-def _newton_s(op, s, q, p, c, tol=1e-15, max_iter=20):
-    """Real Newton on ``(q, s)`` at ``t = 1``."""
-    p_arr = np.array([p])
-    n = len(q)
-    for it in range(max_iter):
-        T, dT, _ = op.matrices(np.array([s], dtype=complex), np.ones(1), p_arr)
-        T, dT = T[0].real, dT[0].real
-        J = np.zeros((n + 1, n + 1))
-        J[:n, :n] = T
-        J[:n, n] = dT @ q
-        J[n, :n] = c
-        F = np.concatenate([T @ q, [c @ q - 1.0]])
-        try:
-            x = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
-            return s, q, False
-        if not np.all(np.isfinite(x)):
-            return s, q, False
-        q = q + x[:n]
-        s = s + x[n]
-        if abs(x[n]) <= tol * max(abs(s), 1e-300) or (it > 3 and abs(x[n]) <= 1e-12 * abs(s)):
-            return s, q, True
-    return s, q, abs(x[n]) <= 1e-10 * abs(s)
-
-
-def _real_vector(q):
-    k = int(np.argmax(np.abs(q)))
-    v = q / q[k]
-    return v.real.copy()
-
-
-def _real_axis(op, s_b, q_b, t_b, p, steps, opt):
-    """Follow a pair that met on the real axis: find both real roots at ``t = 1``."""
-    q0 = _real_vector(q_b)
-    c = q0 / (q0 @ q0)
-    s_meet = s_b.real
-    width = max(abs(s_b.imag), 1e-6 * abs(s_b))
-    # locate the meeting point: the minimum of t(s) on the real branch
-    samples = []
-    for ds in (-width, 0.0, width):
-        qq, tt, ok, _ = _newton_t(op, s_meet + ds, q0, t_b, p, c)
-        if not ok:
-            return Branch(FAILED, s_b, q_b, float(t_b), steps,
-                          message=f"could not follow the pair onto the real axis near s = {s_meet:.6g}")
-        samples.append((s_meet + ds, tt, qq))
-    (s1, t1, _), (s2, t2, q2), (s3, t3, _) = samples
-    curv = t1 - 2 * t2 + t3
-    if curv > 0:
-        s_fold = s2 - 0.5 * width * (t3 - t1) / curv
-        if abs(s_fold - s2) > 3 * width:
-            s_fold = s2
-    else:
-        s_fold = s2
-    q_fold, t_fold, ok, _ = _newton_t(op, s_fold, q2, t2, p, c)
-    if not ok:
-        s_fold, q_fold, t_fold = s2, q2, t2
-    if t_fold >= 1.0:
-        # the pair is about to meet but is still complex at t = 1
-        s_f, q_f, conv, _ = _newton(op, np.array([s_b]), q_b[None, :], np.ones(1), np.array([p]),
-                                    (q_b / np.vdot(q_b, q_b))[None, :], 1e-12, 30)
-        if conv[0] and s_f[0].imag >= 0:
-            return Branch(CONVERGED, s_f[0], q_f[0], 1.0, steps)
-        return Branch(FAILED, s_b, q_b, float(t_b), steps,
-                      message=f"near-critically damped pair at s = {s_b:.6g} did not converge")
-    roots, vectors = [], []
-    for direction in (+1.0, -1.0):
-        found = _follow_real(op, s_fold, q_fold, t_fold, p, c, direction, width)
-        if isinstance(found, str):
-            return Branch(FAILED, s_b, q_b, float(t_b), steps, message=found)
-        roots.append(found[0])
-        vectors.append(found[1])
-    order = np.argsort(np.abs(roots))
-    roots = tuple(float(roots[i]) for i in order)
-    vectors = tuple(vectors[i].astype(complex) for i in order)
-    return Branch(OVERDAMPED, complex(roots[0]), vectors[0], 1.0, steps,
-                  real_roots=roots, real_vectors=vectors,
-                  message=f"the pair met on the real axis at t = {t_fold:.4g}, s = {s_fold:.6g}")
-
-
-def _follow_real(op, s, q, t, p, c, direction, width, max_steps=2000):
-    """Step along the real axis from the meeting point until ``t(s)`` crosses 1."""
-    ds = direction * max(width, 1e-6 * abs(s))
-    prev = None
-    for _ in range(max_steps):
-        s_new = s + ds
-        if s_new >= 0.0:
-            if abs(ds) < 1e-14 * max(abs(s), 1.0):
-                return f"no real root between s = {s:.6g} and 0"
-            ds *= 0.5
-            continue
-        if prev is None:
-            q_guess, t_guess = q, t
-        else:
-            w = ds / (s - prev[0])
-            q_guess = q + w * (q - prev[2])
-            t_guess = t + w * (t - prev[1])
-        q_new, t_new, ok, its = _newton_t(op, s_new, q_guess, t_guess, p, c)
-        if ok:
-            # stay on this branch: the eigenvector must change little and
-            # t must land near its prediction
-            mac = (q_new @ q) ** 2 / ((q_new @ q_new) * (q @ q))
-            ok = mac >= 0.95 and abs(t_new - t_guess) <= 0.25 * abs(t_guess - t) + 1e-3 * abs(t)
-        if not ok:
-            ds *= 0.5
-            if abs(ds) < 1e-13 * abs(s):
-                return f"real-axis continuation stalled at s = {s:.6g}"
-            continue
-        if (t - 1.0) * (t_new - 1.0) <= 0.0:
-            w = (1.0 - t) / (t_new - t) if t_new != t else 0.5
-            s_guess = s + w * ds
-            q0 = q + w * (q_new - q)
-            root, vec, conv = _newton_s(op, s_guess, q0, p, c)
-            if conv and min(s, s_new) - abs(ds) <= root <= max(s, s_new) + abs(ds):
-                return root, vec
-            return f"real root between s = {s:.6g} and {s_new:.6g} did not converge"
-        prev = (s, t, q)
-        s, t, q = s_new, t_new, q_new
-        c = q / (q @ q)
-        if its <= 3:
-            ds *= 1.6
-        ds = direction * min(abs(ds), 0.2 * abs(s))
-        if abs(s) > 1e12:
-            return "real-axis continuation ran off to infinity"
-    return "real-axis continuation took too many steps"

@@ -93,7 +93,8 @@ class SplitOperator:
                 raise ValueError(f"term {term.name!r} has shape {term.matrix.shape}")
         self.n_problems = int(n_problems)
         self.real = bool(real)
-        stack = np.array([np.asarray(t.matrix, dtype=complex) for t in self.terms])
+        stack = np.array([np.asarray(t.matrix) for t in self.terms])
+        self._real_matrices = not np.iscomplexobj(stack)
         self._flat = stack.reshape(len(self.terms), -1)
         self._damping = np.array([t.damping for t in self.terms])
         self.norms = np.array([np.linalg.norm(np.asarray(t.matrix), "fro") for t in self.terms])
@@ -112,7 +113,7 @@ class SplitOperator:
         t = np.asarray(t, dtype=float)
         return np.where(self._damping[None, :], t[:, None], 1.0)
 
-    def matrices(self, s, t, p):
+    def matrices(self, s, t, p, which: str = "T dT Tt"):
         """``T``, ``∂T/∂s`` and ``∂T/∂t`` at a batch of points.
 
         Parameters
@@ -127,15 +128,27 @@ class SplitOperator:
         Returns
         -------
         T, dT_ds, dT_dt : ndarray, shape (B, N, N)
+            Those named in ``which`` (a subset of ``"T dT Tt"``, in that
+            order); the others are None.
         """
         f, df = self.coefficients(s, p)
         w = self._weights(t)
-        n = self.size
-        shape = (len(f), n, n)
-        T = ((w * f) @ self._flat).reshape(shape)
-        dT = ((w * df) @ self._flat).reshape(shape)
-        Tt = ((f * self._damping[None, :]) @ self._flat).reshape(shape)
-        return T, dT, Tt
+        n, B = self.size, len(f)
+        parts = {"T": lambda: w * f, "dT": lambda: w * df, "Tt": lambda: f * self._damping[None, :]}
+        names = [k for k in ("T", "dT", "Tt") if k in which.split()]
+        out = self._combine(np.concatenate([parts[k]() for k in names])).reshape(len(names), B, n, n)
+        got = dict(zip(names, out))
+        return got.get("T"), got.get("dT"), got.get("Tt")
+
+    def _combine(self, coef):
+        """``Σ_k coef[:, k] A_k`` as flat rows; real matrices take two real products."""
+        if self._real_matrices:
+            out = np.empty((coef.shape[0], self._flat.shape[1]), dtype=complex)
+            # contiguous copies: matmul on strided views takes a slow path
+            out.real = np.ascontiguousarray(coef.real) @ self._flat
+            out.imag = np.ascontiguousarray(coef.imag) @ self._flat
+            return out
+        return coef @ self._flat
 
     def relative_residual(self, s, v, p, t=None):
         """``‖T(s) v‖ / (Σ_k |f_k(s)| ‖A_k‖_F ‖v‖)`` for a batch of pairs.
@@ -153,7 +166,7 @@ class SplitOperator:
         t = np.ones(s.shape) if t is None else np.asarray(t, dtype=float)
         f, _ = self.coefficients(s, p)
         w = self._weights(t)
-        T = ((w * f) @ self._flat).reshape(len(s), self.size, self.size)
+        T = self._combine(w * f).reshape(len(s), self.size, self.size)
         r = np.linalg.norm(np.einsum("bij,bj->bi", T, v), axis=1)
         scale = (np.abs(w * f) @ self.norms) * np.linalg.norm(v, axis=1)
         return r / scale
