@@ -54,11 +54,22 @@ def _load(path):
     return load_model(path)
 
 
-def _check_temperature(value):
+def _check_temperature(value, model=None):
     import math
 
     if value is not None and not math.isfinite(value):
         raise InputError("--temperature", "must be finite")
+    if value is not None and model is not None:
+        import numpy as np
+
+        try:  # the model reports a temperature below a WLF asymptote as field "temperature"
+            with np.errstate(over="ignore"):
+                shifts = model.shift_factors([value])
+        except InputError as err:
+            raise InputError("--temperature", err.message) from None
+        if not np.all(np.isfinite(shifts)):
+            raise InputError("--temperature",
+                             f"{value:g} °C is too close to the WLF asymptote: the shift factor overflows")
     return value
 
 
@@ -81,7 +92,7 @@ def modes(model, temperature, fmt):
     from .modal import modes as solve
 
     m = _load(model)
-    result = solve(m, _check_temperature(temperature))
+    result = solve(m, _check_temperature(temperature, m))
     if fmt == "json":
         click.echo(result.to_json(indent=2))
     else:
@@ -107,7 +118,12 @@ def frf(model, temperature, omega, fmt):
     if start < 0 or stop < 0:
         raise InputError("--omega", "frequencies must not be negative")
     m = _load(model)
-    res = frequency_response(m, np.linspace(start, stop, count), _check_temperature(temperature))
+    try:
+        res = frequency_response(m, np.linspace(start, stop, count), _check_temperature(temperature, m))
+    except InputError as err:
+        if err.field != "omega":
+            raise
+        raise InputError("--omega", err.message) from None
     if fmt == "csv":
         click.echo(res.to_csv(), nl=False)
         return
@@ -135,8 +151,12 @@ def demo(temperatures):
     Prints omega_1, the damping ratios of the first two modes and the sum of
     drifts S_m(omega_1) at a few temperatures.
     """
-    from .demo import run_demo
+    from .demo import paper_model, run_demo
 
+    if temperatures:
+        model = paper_model()
+        for t in temperatures:
+            _check_temperature(t, model)
     click.echo(run_demo(list(temperatures) or None))
 
 
@@ -158,8 +178,8 @@ def main(argv=None):
         _fail("aborted", 130)
     except click.ClickException as err:
         _fail(" ".join(err.format_message().split()), err.exit_code or EXIT_USER_ERROR)
-    except InputError as err:
-        _fail(str(err), EXIT_USER_ERROR)
+    except InputError as err:  # one line, even if a key in the file holds a newline
+        _fail("".join(c if c.isprintable() else repr(c)[1:-1] for c in str(err)), EXIT_USER_ERROR)
     except ConvergenceError as err:
         _fail(f"solver did not converge: {err}", EXIT_SOLVER_ERROR)
     except BrokenPipeError:  # pragma: no cover - e.g. `vedamp frf ... | head`

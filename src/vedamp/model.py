@@ -253,11 +253,26 @@ class Model:
 
 
 def _network_part(network: Network, shifts: np.ndarray, which: str, scale: float):
-    """Scalar function ``scale * N(s)`` or ``scale * D(s)`` of a network, per problem."""
+    """Scalar function ``scale * N(s)`` or ``scale * D(s)`` of a network, per problem.
+
+    The numerator and denominator terms of one series group are evaluated at
+    the same points one after the other; the last evaluation is kept (with
+    references to its arguments, so identity comparison is safe) and reused.
+    """
     shifts = np.asarray(shifts, dtype=float)
+    if which == "N" and not network.has_poles:
+        def fn(s, p):
+            n, dn = network.numerator(s, shifts[p])
+            return scale * n, scale * dn
+        return fn
+    memo = network.__dict__.setdefault("_vedamp_last_parts", [None, None, None, None])
 
     def fn(s, p):
-        parts = network.parts(s, shifts[p])
+        if memo[0] is s and memo[1] is p and memo[2] is shifts:
+            parts = memo[3]
+        else:
+            parts = network.parts(s, shifts[p])
+            memo[:] = [s, p, shifts, parts]
         if which == "N":
             return scale * parts.N, scale * parts.dN
         return scale * parts.D, scale * parts.dD

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import sys
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -30,6 +31,7 @@ _MATERIAL = {"reference_temperature", "wlf"}
 _WLF = {"C1", "C2"}
 _DAMPER = {"model", "k0", "c0", "alpha", "b1", "material", "storeys", "between"}
 _ANALYSIS = {"temperature"}
+_MAX_LOG10 = math.log10(sys.float_info.max)  # a larger log10 a_T overflows
 
 
 def example_text() -> str:
@@ -100,7 +102,14 @@ def _structure(table) -> Structure:
         M = _matrix(table["mass"], "structure.mass")
         K = _matrix(table["stiffness"], "structure.stiffness")
         C = _matrix(table["damping"], "structure.damping") if "damping" in table else None
-        return Structure(M, K, C, kind="matrices")
+        structure = Structure(M, K, C, kind="matrices")
+        if structure.damping is not None:
+            import numpy as np
+
+            C = structure.damping
+            if np.linalg.eigvalsh(C)[0] < -1e-10 * np.max(np.abs(C)):
+                raise InputError("structure.damping", "must be positive semi-definite (no negative damping)")
+        return structure
     raise InputError("structure.type", f"must be \"shear_frame\" or \"matrices\", got {kind!r}")
 
 
@@ -202,6 +211,8 @@ def parse_model(data: dict, source: str = "model") -> Model:
     dampers_spec = data.get("dampers", [])
     if not isinstance(dampers_spec, list):
         raise InputError("dampers", "must be an array of tables: write [[dampers]]")
+    if not dampers_spec:
+        raise InputError("dampers", "at least one damper group is required: add a [[dampers]] table")
     dampers = [_damper(spec, i + 1, structure, materials) for i, spec in enumerate(dampers_spec)]
     analysis = _table(data.get("analysis", {}), "analysis")
     _check_keys(analysis, _ANALYSIS, "analysis")
@@ -213,6 +224,10 @@ def parse_model(data: dict, source: str = "model") -> Model:
                 raise InputError("analysis.temperature",
                                  f"{temperature:g} °C is at or below the WLF asymptote T0 - C2 = "
                                  f"{group.material.shift_law.asymptote:g} °C of material {group.material.name!r}")
+            if group.material is not None and group.material.shift_law.log10_shift(temperature) > _MAX_LOG10:
+                raise InputError("analysis.temperature",
+                                 f"{temperature:g} °C is too close to the WLF asymptote of material "
+                                 f"{group.material.name!r}: the shift factor overflows")
     return Model(structure, tuple(dampers), temperature)
 
 

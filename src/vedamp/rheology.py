@@ -112,6 +112,11 @@ class Network:
         """
         raise NotImplementedError
 
+    def numerator(self, s, shift=1.0):
+        """``(N, dN/ds)`` only — all a pole-free network (``D = 1``) needs."""
+        p = self.parts(s, shift)
+        return p.N, p.dN
+
     def __call__(self, s, shift=1.0):
         """Transfer function ``B(s)`` in N/m (force over relative displacement)."""
         p = self.parts(s, shift)
@@ -238,6 +243,10 @@ class Spring(Network):
         zero = np.zeros_like(n)
         return Parts(n.copy(), one, zero, zero.copy())
 
+    def numerator(self, s, shift=1.0):
+        shape = np.broadcast_shapes(np.shape(s), np.shape(shift))
+        return np.full(shape, self.k, dtype=complex), np.zeros(shape, dtype=complex)
+
     def shifted(self, shift):
         return self
 
@@ -288,6 +297,15 @@ class Springpot(Network):
         one = np.ones(n.shape, dtype=complex)
         return Parts(np.array(n), one, np.array(dn), np.zeros_like(one))
 
+    def numerator(self, s, shift=1.0):
+        s = np.asarray(s, dtype=complex)
+        cs = self.c * np.power(np.asarray(shift, dtype=float), self.alpha)
+        if self.alpha == 1.0:
+            n = cs * s
+            return n, cs * np.ones_like(n)
+        n = cs * np.power(s, self.alpha)
+        return n, self.alpha * n / s
+
     def shifted(self, shift):
         return Springpot(self.c * float(shift) ** self.alpha, self.alpha)
 
@@ -334,6 +352,10 @@ class Inerter(Network):
         s = np.broadcast_to(s, shape)
         one = np.ones(shape, dtype=complex)
         return Parts(self.b * s * s, one, 2.0 * self.b * s, np.zeros_like(one))
+
+    def numerator(self, s, shift=1.0):
+        s = np.broadcast_to(np.asarray(s, dtype=complex), np.broadcast_shapes(np.shape(s), np.shape(shift)))
+        return self.b * s * s, 2.0 * self.b * s
 
     def shifted(self, shift):
         return self
@@ -409,6 +431,15 @@ class Parallel(_Composite):
     @property
     def has_poles(self):
         return any(c.has_poles for c in self.children)
+
+    def numerator(self, s, shift=1.0):
+        if self.has_poles:
+            return super().numerator(s, shift)
+        n, dn = self.children[0].numerator(s, shift)
+        for child in self.children[1:]:
+            n2, dn2 = child.numerator(s, shift)
+            n, dn = n + n2, dn + dn2
+        return n, dn
 
 
 class Series(_Composite):

@@ -62,8 +62,8 @@ class ContinuationOptions:
         this has reached the real axis.
     """
 
-    initial_step: float = 0.1
-    max_step: float = 0.35
+    initial_step: float = 0.3
+    max_step: float = 1.0
     min_step: float = 1e-7
     path_tol: float = 1e-9
     final_tol: float = 1e-14
@@ -111,19 +111,24 @@ class Branch:
 
 
 def _solve(J, rhs):
-    """Batched solve with per-item failure flags instead of an exception."""
+    """Batched solve with per-item failure flags instead of an exception.
+
+    ``rhs`` has shape (B, N) or (B, N, k) for k right-hand sides.
+    """
     ok = np.ones(len(J), dtype=bool)
+    several = rhs.ndim == 3
+    b = rhs if several else rhs[..., None]
     try:
-        x = np.linalg.solve(J, rhs[..., None])[..., 0]
+        x = np.linalg.solve(J, b)
     except np.linalg.LinAlgError:
-        x = np.zeros_like(rhs)
+        x = np.zeros_like(b)
         for i in range(len(J)):
             try:
-                x[i] = np.linalg.solve(J[i], rhs[i])
+                x[i] = np.linalg.solve(J[i], b[i])
             except np.linalg.LinAlgError:
                 ok[i] = False
-    ok &= np.all(np.isfinite(x), axis=1)
-    return x, ok
+    ok &= np.all(np.isfinite(x), axis=(1, 2))
+    return (x if several else x[..., 0]), ok
 
 
 def _bordered(T, col, c):
@@ -136,12 +141,16 @@ def _bordered(T, col, c):
     return J
 
 
-def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s"):
+def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
     """Newton's method on ``T(s,t) q = 0, c^H q = 1`` for a batch.
 
     ``unknown`` is ``"s"`` (``t`` fixed: the eigenvalue problem) or ``"t"``
     (``s`` fixed, real: where on the homotopy a real ``s`` is an eigenvalue).
     Returns the updated ``s, q, t``, a convergence mask and iteration counts.
+
+    With ``tangent`` (an array of shape (B, N+1), updated in place), each
+    iteration also solves, with the same matrix, for the tangent
+    ``(dq/dt, ds/dt)`` of the branch — the predictor of the next step.
     """
     s = s.copy()
     q = q.copy()
@@ -155,12 +164,20 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s"):
         if not live.any():
             break
         idx = np.nonzero(live)[0]
-        T, dT, Tt = op.matrices(s[idx], t[idx], p[idx], "T dT" if unknown == "s" else "T Tt")
+        which = "T dT Tt" if tangent is not None else ("T dT" if unknown == "s" else "T Tt")
+        T, dT, Tt = op.matrices(s[idx], t[idx], p[idx], which)
         qi = q[idx]
         r = np.einsum("bij,bj->bi", T, qi)
         g = np.einsum("bi,bi->b", np.conj(c[idx]), qi) - 1.0
         col = np.einsum("bij,bj->bi", dT if unknown == "s" else Tt, qi)
-        x, ok = _solve(_bordered(T, col, c[idx]), -np.concatenate([r, g[:, None]], axis=1))
+        rhs = -np.concatenate([r, g[:, None]], axis=1)
+        if tangent is not None:
+            tan_rhs = -np.concatenate([np.einsum("bij,bj->bi", Tt, qi), np.zeros((len(idx), 1))], axis=1)
+            xx, ok = _solve(_bordered(T, col, c[idx]), np.stack([rhs, tan_rhs], axis=2))
+            x = xx[..., 0]
+            tangent[idx[ok]] = xx[ok, :, 1]
+        else:
+            x, ok = _solve(_bordered(T, col, c[idx]), rhs)
         bad[idx[~ok]] = True
         idx, x = idx[ok], x[ok]
         q[idx] += x[:, :-1]
@@ -172,7 +189,9 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s"):
             t[idx] += x[:, -1].real
             step = np.abs(x[:, -1].real) / np.maximum(np.abs(t[idx]), 1.0)
         step_q = np.linalg.norm(x[:, :-1], axis=1) / np.maximum(np.linalg.norm(q[idx], axis=1), 1e-300)
-        conv = (step <= tol) & (step_q <= max(np.sqrt(tol), 1e3 * tol))
+        # Newton converges quadratically: after a correction of relative size
+        # δ the error is of order δ², so δ ≤ √tol means an error of order tol
+        conv = (step <= np.sqrt(tol)) & (step_q <= np.sqrt(tol))
         done[idx[conv]] = True
         blown = ~np.isfinite(s[idx]) | (np.abs(s[idx]) > 1e150) | ~np.isfinite(t[idx])
         bad[idx[blown]] = True
@@ -209,22 +228,29 @@ def _path(op, s, q, t, p, opt, real, allow_switch):
     messages = [""] * B
     active = t < 1.0
     status[~active] = CONVERGED
+    # tangents at the starting points; later ones come with the correctors
+    tangent = np.zeros((B, op.size + 1), dtype=complex)
+    ok_tan = np.ones(B, dtype=bool)
+    if active.any():
+        a = np.nonzero(active)[0]
+        T, dT, Tt = op.matrices(s[a], t[a], p[a])
+        J = _bordered(T, np.einsum("bij,bj->bi", dT, q[a]), c[a])
+        rhs = np.concatenate([-np.einsum("bij,bj->bi", Tt, q[a]), np.zeros((len(a), 1))], axis=1)
+        tangent[a], ok_tan[a] = _solve(J, rhs)
     for _ in range(opt.max_steps):
         if not active.any():
             break
         a = np.nonzero(active)[0]
         hh = np.minimum(h[a], 1.0 - t[a])
-        T, dT, Tt = op.matrices(s[a], t[a], p[a])
         qa = q[a]
-        J = _bordered(T, np.einsum("bij,bj->bi", dT, qa), c[a])
-        rhs = np.concatenate([-np.einsum("bij,bj->bi", Tt, qa), np.zeros((len(a), 1))], axis=1)
-        tangent, ok_t = _solve(J, rhs)
-        s_pred = s[a] + hh * tangent[:, -1]
-        q_pred = qa + hh[:, None] * tangent[:, :-1]
+        s_pred = s[a] + hh * tangent[a, -1]
+        q_pred = qa + hh[:, None] * tangent[a, :-1]
         t_new = t[a] + hh
-        s_c, q_c, _, conv, iters = _newton(op, s_pred, q_pred, t_new, p[a], c[a], opt.path_tol, opt.max_newton)
+        tan_new = tangent[a].copy()
+        s_c, q_c, _, conv, iters = _newton(op, s_pred, q_pred, t_new, p[a], c[a], opt.path_tol, opt.max_newton,
+                                           tangent=tan_new)
         scale = np.abs(s[a])
-        ok = conv & ok_t
+        ok = conv & ok_tan[a]
         ok &= np.abs(s_c - s_pred) <= 0.1 * scale + 2.0 * np.abs(s_pred - s[a])
         ok &= _mac(q_c, qa) >= 0.6
         if real:
@@ -234,9 +260,10 @@ def _path(op, s, q, t, p, opt, real, allow_switch):
         else:
             # on or below the real axis: the pair has met there (real
             # problems) or crossed the branch cut (fractional ones)
-            ok &= s_c.imag > 1e-9 * np.abs(s_c)
+            ok &= s_c.imag > 1e-7 * np.abs(s_c)
         acc = a[ok]
         s[acc], q[acc], t[acc] = s_c[ok], q_c[ok], t_new[ok]
+        tangent[acc] = tan_new[ok].real if real else tan_new[ok]
         c[acc] = _normaliser(q[acc])
         steps[acc] += 1
         grow = np.where(iters[ok] <= 2, 2.0, np.where(iters[ok] <= 4, 1.3, 0.8))
@@ -301,24 +328,44 @@ def _meet(op, s_b, q_b, t_b, p, opt):
     K = len(s_b)
     q_r = _realify(q_b)
     c = _normaliser(q_r)
-    w = np.maximum(np.abs(s_b.imag), 1e-7 * np.abs(s_b))
+    # sample t(s) on a scale where its curvature stands out of Newton's noise
+    w = np.maximum(np.abs(s_b.imag), 1e-3 * np.abs(s_b))
     s0 = s_b.real.copy()
     kind = np.array(["real"] * K, dtype=object)
     offsets = np.array([-1.0, 0.0, 1.0])
-    q_mid, t_mid = q_r, t_b
-    for _ in range(2):
-        S = (s0[:, None] + offsets[None, :] * w[:, None]).ravel().astype(complex)
-        rep = lambda x: np.repeat(x, 3, axis=0)
-        _, qq, tt, conv, _ = _newton(op, S, rep(q_mid), rep(t_mid), rep(p), rep(c), 1e-12, 15, unknown="t")
-        tt = tt.reshape(K, 3)
-        conv = conv.reshape(K, 3).all(axis=1)
-        kind[~conv] = "failed"
-        curv = tt[:, 0] - 2 * tt[:, 1] + tt[:, 2]
-        shift = np.where(curv > 0, -0.5 * (tt[:, 2] - tt[:, 0]) / np.where(curv > 0, curv, 1.0), 0.0)
-        s0 = s0 + np.clip(shift, -2.0, 2.0) * w
-        q_mid = qq.reshape(K, 3, -1)[:, 1]
-        t_mid = tt[:, 1]
-        w = w / 4.0
+    q_mid, t_mid = q_r.copy(), np.array(t_b, dtype=float)
+    refined = np.zeros(K, dtype=int)
+    curv = np.zeros(K)
+    rep = lambda x: np.repeat(x, 3, axis=0)
+    for _ in range(60):
+        live = np.nonzero((refined < 2) & (kind == "real"))[0]
+        if not len(live):
+            break
+        S = (s0[live, None] + offsets[None, :] * w[live, None]).ravel().astype(complex)
+        _, qq, tt, conv, _ = _newton(op, S, rep(q_mid[live]), rep(t_mid[live]), rep(p[live]), rep(c[live]),
+                                     1e-12, 15, unknown="t")
+        tt = tt.reshape(-1, 3)
+        qq = qq.reshape(len(live), 3, -1)
+        conv = conv.reshape(-1, 3).all(axis=1) & (S.real.reshape(-1, 3)[:, 2] < 0)
+        kind[live[~conv]] = "failed"
+        cv = tt[:, 0] - 2 * tt[:, 1] + tt[:, 2]
+        shift = -0.5 * (tt[:, 2] - tt[:, 0]) / np.where(cv > 0, cv, 1.0)
+        inside = conv & (cv > 0) & (np.abs(shift) <= 1.0)
+        # a minimum between the samples: move to the vertex and zoom in
+        i = live[inside]
+        s0[i] += shift[inside] * w[i]
+        q_mid[i], t_mid[i], curv[i] = qq[inside, 1], tt[inside, 1], cv[inside]
+        w[i] /= 4.0
+        refined[i] += 1
+        # t(s) still falling: the branch is already real; walk downhill
+        down = conv & ~inside
+        j = live[down]
+        side = np.where(tt[down, 0] < tt[down, 2], 0, 2)
+        s0[j] += np.where(side == 0, -2.0, 2.0) * w[j]
+        q_mid[j] = qq[down, side]
+        t_mid[j] = tt[down, side]
+        w[j] *= 1.5
+    kind[(refined < 2) & (kind == "real")] = "failed"
     _, q_f, t_f, conv, _ = _newton(op, s0.astype(complex), q_mid, t_mid, p, c, 1e-13, 15, unknown="t")
     kind[~conv] = "failed"
     kind[(_mac(q_f, q_b) < 0.8) & (kind == "real")] = "failed"
