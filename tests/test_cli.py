@@ -253,12 +253,15 @@ def test_frf_csv_matrices(capsys, write):
     assert np.all(np.isfinite(rows))
 
 
-@pytest.mark.xfail(reason="rheology: at omega = 0 a springpot with alpha < 1 warns (0/0 in dN/ds) and "
-                          "VsB gives B = 0/0 = NaN; not a CLI or model-file bug", strict=True)
 def test_frf_at_zero_frequency_with_fractional_series_damper(capsys, write):
     status, out, err = run(capsys, "frf", write(MATRICES), "--omega", "0:10:2", "--format", "csv")
     assert (status, err) == (0, "")
-    assert np.all(np.isfinite(parse_csv(out)[1]))
+    rows = parse_csv(out)[1]
+    assert np.all(np.isfinite(rows))
+    # at omega = 0 a VsB damper carries no static force: H = -K^-1 M r
+    K = np.array([[2.0e6, -1.0e6], [-1.0e6, 1.0e6]])
+    static = np.abs(np.linalg.solve(K, -1000.0 * np.ones(2)))
+    np.testing.assert_allclose(rows[0, 1:3], static, rtol=1e-12)
 
 
 def test_frf_table(capsys, example):

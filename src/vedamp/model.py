@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.linalg
 
 from .errors import InputError
 from .nep.split import SplitOperator, Term, monomial
@@ -141,8 +140,12 @@ class Model:
     def undamped_modes(self):
         """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes."""
         if not self._undamped:
-            lam, phi = scipy.linalg.eigh(self.structure.stiffness, self.structure.mass)
-            self._undamped.append((np.sqrt(lam), phi))
+            # K φ = ω² M φ through the Cholesky factor M = L Lᵀ (numpy only: scipy
+            # stays off the command line's import path)
+            L = np.linalg.cholesky(self.structure.mass)
+            Linv = np.linalg.inv(L)
+            lam, y = np.linalg.eigh(Linv @ self.structure.stiffness @ Linv.T)
+            self._undamped.append((np.sqrt(lam), Linv.T @ y))
         return self._undamped[0]
 
     # -- transfer functions ----------------------------------------------------

@@ -118,9 +118,20 @@ class Network:
         return p.N, p.dN
 
     def __call__(self, s, shift=1.0):
-        """Transfer function ``B(s)`` in N/m (force over relative displacement)."""
-        p = self.parts(s, shift)
-        return p.N / p.D
+        """Transfer function ``B(s)`` in N/m (force over relative displacement).
+
+        At ``s = 0`` the static value (:meth:`static_stiffness`) is returned,
+        the limit of ``N/D`` where both may vanish.
+        """
+        s = np.asarray(s, dtype=complex)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = self.parts(s, shift)
+            b = p.N / p.D
+        return np.where(s == 0, self.static_stiffness(), b)
+
+    def static_stiffness(self) -> float:
+        """``B(0)``, N/m: the springs' stiffness that remains at zero frequency."""
+        raise NotImplementedError
 
     def derivative(self, s, shift=1.0):
         """``dB/ds`` in N·s/m."""
@@ -250,6 +261,9 @@ class Spring(Network):
     def shifted(self, shift):
         return self
 
+    def static_stiffness(self):
+        return self.k
+
     @property
     def has_poles(self):
         return False
@@ -309,6 +323,9 @@ class Springpot(Network):
     def shifted(self, shift):
         return Springpot(self.c * float(shift) ** self.alpha, self.alpha)
 
+    def static_stiffness(self):
+        return 0.0
+
     @property
     def has_poles(self):
         return False
@@ -367,6 +384,9 @@ class Inerter(Network):
     def exponents(self):
         return {2.0}
 
+    def static_stiffness(self):
+        return 0.0
+
     def polynomial(self, q):
         return _power_poly(self.b, 2 * q), np.array([1.0])
 
@@ -415,6 +435,9 @@ class _Composite(Network):
 class Parallel(_Composite):
     """Members side by side: forces add, ``B = Σ B_i``."""
 
+    def static_stiffness(self):
+        return sum(c.static_stiffness() for c in self.children)
+
     @staticmethod
     def _combine(a: Parts, b: Parts) -> Parts:
         return Parts(
@@ -444,6 +467,10 @@ class Parallel(_Composite):
 
 class Series(_Composite):
     """Members end to end: displacements add, ``1/B = Σ 1/B_i``."""
+
+    def static_stiffness(self):
+        values = [c.static_stiffness() for c in self.children]
+        return 0.0 if any(v == 0 for v in values) else 1.0 / sum(1.0 / v for v in values)
 
     @staticmethod
     def _combine(a: Parts, b: Parts) -> Parts:
