@@ -160,6 +160,99 @@ def demo(temperatures):
     click.echo(run_demo(list(temperatures) or None))
 
 
+@cli.command()
+@click.argument("model", metavar="MODEL")
+@click.option("--temperature", "-T", "temperature", metavar="START:STOP:N", default=None,
+              help="Temperatures in °C: N points from START to STOP (default: the model's temperature).")
+@click.option("--vary", "vary", metavar="NAME=START:STOP:N", multiple=True,
+              help="Also vary a model-file field, e.g. dampers[1].b1=1000:5000:5 or "
+                   "structure.stiffnesses[1]=2e6:3e6:3 (repeatable; NAME=v1,v2,... also works).")
+@click.option("--format", "fmt", type=click.Choice(["table", "csv"]), default="table", show_default=True)
+@click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
+              help="Write the CSV table to FILE (updated atomically as the sweep goes).")
+@click.option("--resume", is_flag=True, help="Keep the rows already in --output and compute the rest.")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+              help="Save a figure of omega_1, S_m, gamma_1, gamma_2 (.png, .svg, .pdf).")
+@click.option("--workers", type=int, default=1, show_default=True, help="Local worker processes.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
+def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet):
+    """Sweep MODEL over temperatures and any model-file parameters.
+
+    CSV columns: the varied parameters, temperature, omega_1..n,
+    damping_ratio_1..n, sum_of_drifts.
+    """
+    import numpy as np
+
+    from .studies import parse_vary, sweep as run_sweep
+
+    if workers < 1:
+        raise InputError("--workers", f"must be at least 1, got {workers}")
+    if resume and output is None:
+        raise InputError("--resume", "needs --output FILE")
+    m = _load(model)
+    temps = None
+    if temperature is not None:
+        start, stop, count = parse_range(temperature, "--temperature")
+        temps = np.linspace(start, stop, count)
+        for value in (start, stop):
+            _check_temperature(value, m)
+    axes = dict(parse_vary(v) for v in vary)
+    progress = not quiet and sys.stderr.isatty()
+    executor = None
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(max_workers=workers)
+    n_temps = 1 if temps is None else len(temps)
+    n_points = int(np.prod([len(v) for v in axes.values()])) if axes else 1
+    chunk = None
+    if workers > 1 and n_points < 2 * workers:
+        chunk = max(1, -(-n_temps // (4 * workers)))
+    try:
+        result = run_sweep(m, temps, axes, executor=executor, chunk_size=chunk, progress=progress,
+                           output=output, resume=resume)
+    except KeyboardInterrupt:
+        where = f"; the rows done are in {output} (rerun with --resume)" if output else ""
+        _fail(f"interrupted{where}", 130)
+    finally:
+        if executor is not None:
+            executor.shutdown(cancel_futures=True)
+    if plot_path is not None:
+        result.plot(plot_path)
+    if output is not None:
+        click.echo(f"wrote {len(result)} rows to {output}", err=True)
+        return
+    if fmt == "csv":
+        click.echo(result.to_csv(), nl=False)
+    else:
+        click.echo(result.table())
+
+
+@cli.command()
+@click.option("--output", "-o", type=click.Path(file_okay=False), default="paper-figures", show_default=True,
+              help="Folder for the figures (PNG, SVG) and their data (CSV).")
+@click.option("--workers", type=int, default=1, show_default=True, help="Local worker processes.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bars.")
+def paper(output, workers, quiet):
+    """The reference paper's studies: figures 4-7 and the damper placement."""
+    from .paper import run_paper
+
+    if workers < 1:
+        raise InputError("--workers", f"must be at least 1, got {workers}")
+    executor = None
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(max_workers=workers)
+    try:
+        study = run_paper(output, executor=executor, progress=not quiet and sys.stderr.isatty())
+    finally:
+        if executor is not None:
+            executor.shutdown(cancel_futures=True)
+    for f in study.files:
+        click.echo(str(f))
+
+
 def main(argv=None):
     """Entry point of the ``vedamp`` script."""
     try:

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from .modal import modes_at
-from .model import DamperGroup, Model
-from .modelfile import example_text, loads
-from .rheology import MODELS, make_model
+from .model import Model
+from .modelfile import example_text, parse_model
+from .rheology import MODELS
 
-__all__ = ["PAPER_PARAMETERS", "paper_model", "run_demo"]
+__all__ = ["PAPER_PARAMETERS", "paper_document", "paper_model", "run_demo"]
 
 #: Damper parameters of the paper's example (section 4), SI units.
 PAPER_PARAMETERS = {"k0": 4.0e5, "c0": 4.0e4, "b1": 3000.0, "alpha": 1.0}
@@ -15,8 +15,8 @@ PAPER_PARAMETERS = {"k0": 4.0e5, "c0": 4.0e4, "b1": 3000.0, "alpha": 1.0}
 DEFAULT_TEMPERATURES = (0.0, 12.0, 20.0, 30.0, 40.0)
 
 
-def paper_model(name: str = "KsB", **overrides) -> Model:
-    """The paper's five-storey frame with a damper of model ``name`` in every storey.
+def paper_document(name: str = "KsB", **overrides) -> dict:
+    """The paper's model file as a document, with a damper of model ``name`` in every storey.
 
     Parameters
     ----------
@@ -26,12 +26,24 @@ def paper_model(name: str = "KsB", **overrides) -> Model:
         Replace any of ``k0`` (N/m), ``c0`` (N·s^α/m), ``b1`` (kg), ``alpha``.
         Parameters the model does not take are ignored.
     """
-    base = loads(example_text(), "built-in example")
+    import tomllib
+
+    doc = tomllib.loads(example_text())
     params = {**PAPER_PARAMETERS, **overrides}
-    network = make_model(name, **{k: params[k] for k in MODELS[name]})
-    group = base.dampers[0]
-    return Model(base.structure, (DamperGroup(network, group.placements, group.material, label=name),),
-                 base.temperature)
+    damper = doc["dampers"][0]
+    for key in ("k0", "c0", "b1", "alpha"):
+        damper.pop(key, None)
+    damper["model"] = name
+    damper.update({k: float(params[k]) for k in MODELS[name]})
+    return doc
+
+
+def paper_model(name: str = "KsB", **overrides) -> Model:
+    """The paper's five-storey frame with a damper of model ``name`` in every storey.
+
+    See :func:`paper_document` for the parameters.
+    """
+    return parse_model(paper_document(name, **overrides), "built-in example")
 
 
 def run_demo(temperatures=None) -> str:
@@ -59,6 +71,7 @@ def run_demo(temperatures=None) -> str:
             lines.append(f"{name:>5}  {res.temperature:>7.1f}  {res.omega[0]:>9.4f}  {g[0]:>10} {g[1]:>10} "
                          f"{res.sum_of_drifts:>9.4g}")
         lines.append("")
-    lines.append("Next: `vedamp example > model.toml`, edit it, then `vedamp modes model.toml` or "
-                 "`vedamp frf model.toml --omega 1:60:200`.")
+    lines.append("Next: `vedamp example > model.toml`, edit it, then `vedamp modes model.toml`,")
+    lines.append("`vedamp frf model.toml --omega 1:60:200` or `vedamp sweep model.toml --temperature -10:60:71`.")
+    lines.append("The paper's figures 4-7 and the placement study: `vedamp paper --output paper-figures`.")
     return "\n".join(lines)

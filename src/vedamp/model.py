@@ -110,11 +110,15 @@ class Model:
     temperature : float, optional
         Default analysis temperature, °C.  Without one every material is at
         its reference temperature.
+    document : dict, optional
+        The model-file document it was read from (kept so that studies can
+        vary any of its fields by name); None for models built in code.
     """
 
     structure: Structure
     dampers: tuple = ()
     temperature: float | None = None
+    document: dict | None = field(default=None, repr=False, compare=False)
     _undamped: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     def __post_init__(self):

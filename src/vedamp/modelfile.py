@@ -7,6 +7,7 @@ NaN or infinity, a storey out of range or a material that is not defined is an
 
 from __future__ import annotations
 
+import copy
 import difflib
 import math
 import sys
@@ -228,7 +229,7 @@ def parse_model(data: dict, source: str = "model") -> Model:
                 raise InputError("analysis.temperature",
                                  f"{temperature:g} °C is too close to the WLF asymptote of material "
                                  f"{group.material.name!r}: the shift factor overflows")
-    return Model(structure, tuple(dampers), temperature)
+    return Model(structure, tuple(dampers), temperature, document=copy.deepcopy(data))
 
 
 def load_model(path) -> Model:

@@ -1,0 +1,240 @@
+"""The reference paper's parametric study (its figures 4–7 and the damper placement).
+
+Every study is a sweep of the paper's five-storey frame (m = 5000 kg,
+k = 2600 kN/m per storey) with one damper per storey (k0 = 400 kN/m,
+c0 = 40 kN·s/m at T0 = 12 °C, b1 = 3000 kg, α = 1, Deltane 350 with
+C1 = 6.71, C2 = 135), unless the study varies it:
+
+========  ==============================================================
+figure 4  ω₁ and S_m(ω₁) against temperature, six models
+figure 5  γ₁ and γ₂ against temperature, six models
+figure 6  γ₁ and γ₂ against temperature for several b₁ (KsB)
+figure 7  γ₁ and γ₂ against b₁ for several α (KsB, at T0)
+placement a single damper in storey 1 … 5: γ₁, γ₂, S_m (six models, at T0)
+========  ==============================================================
+
+Each is written as PNG and SVG with its data as CSV.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .demo import paper_document, paper_model
+from .modelfile import parse_model
+from .rheology import MODELS
+from .studies import atomic_write, sweep
+
+__all__ = ["PaperStudy", "run_paper", "TEMPERATURES", "B1_VALUES", "ALPHAS", "B1_RANGE"]
+
+#: Temperatures of figures 4–6, °C: the reference 12 °C ± a few tens of degrees.
+TEMPERATURES = np.linspace(-10.0, 60.0, 71)
+#: Inertances of figure 6, kg.
+B1_VALUES = (1000.0, 2000.0, 3000.0, 5000.0, 10000.0)
+#: Fractional orders of figure 7.
+ALPHAS = (0.5, 0.75, 1.0)
+#: Inertances of figure 7, kg.
+B1_RANGE = np.linspace(250.0, 10000.0, 40)
+#: Temperature of figure 7 and of the placement study, °C (the reference temperature).
+T_REFERENCE = 12.0
+
+PARAMETERS_NOTE = ("5 storeys, m = 5000 kg, k = 2600 kN/m; k0 = 400 kN/m, c0 = 40 kN·s/m at 12 °C, "
+                   "b1 = 3000 kg, α = 1; Deltane 350 (C1 = 6.71, C2 = 135)")
+
+
+@dataclass(frozen=True)
+class PaperStudy:
+    """The files written by :func:`run_paper`.
+
+    Attributes
+    ----------
+    files : tuple of Path
+        Every PNG, SVG and CSV written.
+    """
+
+    files: tuple
+
+
+def _write_table(path, header, rows):
+    buf = io.StringIO()
+    buf.write(",".join(header) + "\n")
+    for row in rows:
+        buf.write(",".join(v if isinstance(v, str) else repr(float(v)) for v in row) + "\n")
+    atomic_write(path, buf.getvalue())
+    return Path(path)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _finish(fig, out: Path, stem: str, title: str):
+    fig.suptitle(title, fontsize=11)
+    fig.text(0.5, -0.01, PARAMETERS_NOTE, ha="center", va="top", fontsize=8, color="0.3")
+    fig.tight_layout()
+    files = [out / f"{stem}.png", out / f"{stem}.svg"]
+    for f in files:
+        fig.savefig(f, dpi=150, bbox_inches="tight")
+    _pyplot().close(fig)
+    return files
+
+
+def _critical(ax):
+    ax.axhline(1.0, color="0.5", lw=0.8, ls=":", label="critical damping (γ = 1)")
+
+
+def run_paper(output, executor=None, progress=False) -> PaperStudy:
+    """Compute the paper's studies and write their figures and data to ``output``.
+
+    Parameters
+    ----------
+    output : str or Path
+        Folder (created if needed).
+    executor : concurrent.futures.Executor, optional
+        Passed on to :func:`vedamp.studies.sweep`.
+    progress : bool
+        Progress bars on stderr.
+
+    Returns
+    -------
+    PaperStudy
+    """
+    out = Path(output)
+    out.mkdir(parents=True, exist_ok=True)
+    plt = _pyplot()
+    files = []
+    run = dict(executor=executor, progress=progress)
+
+    # figures 4 and 5: six models against temperature
+    by_model = {name: sweep(paper_model(name), TEMPERATURES, **run) for name in MODELS}
+    rows4, rows5 = [], []
+    for name, res in by_model.items():
+        for T, w, sm, g1, g2 in zip(res.column("temperature"), res.column("omega_1"), res.column("sum_of_drifts"),
+                                    res.column("damping_ratio_1"), res.column("damping_ratio_2")):
+            rows4.append((name, T, w, sm))
+            rows5.append((name, T, g1, g2))
+    files.append(_write_table(out / "fig4_omega1_sum_of_drifts.csv",
+                              ["model", "temperature", "omega_1", "sum_of_drifts"], rows4))
+    files.append(_write_table(out / "fig5_damping_ratios.csv",
+                              ["model", "temperature", "damping_ratio_1", "damping_ratio_2"], rows5))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for name, res in by_model.items():
+        a1.plot(res.column("temperature"), res.column("omega_1"), label=name)
+        a2.semilogy(res.column("temperature"), res.column("sum_of_drifts"), label=name)
+    a1.set_ylabel(r"first natural frequency $\omega_1$ [rad/s]")
+    a2.set_ylabel(r"sum of drifts $S_m(\omega_1)$ [s²]")
+    for ax in (a1, a2):
+        ax.set_xlabel("temperature T [°C]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(title="damper model", fontsize="small")
+    files += _finish(fig, out, "fig4_omega1_sum_of_drifts",
+                     r"Figure 4: $\omega_1$ and $S_m(\omega_1)$ against temperature ($b_1$ = 3000 kg)")
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for i, ax in enumerate(axes, start=1):
+        for name, res in by_model.items():
+            ax.semilogy(res.column("temperature"), res.column(f"damping_ratio_{i}"), label=name)
+        _critical(ax)
+        ax.set_xlabel("temperature T [°C]")
+        ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(title="damper model", fontsize="small")
+    files += _finish(fig, out, "fig5_damping_ratios",
+                     r"Figure 5: damping ratios $\gamma_1$, $\gamma_2$ against temperature "
+                     r"($b_1$ = 3000 kg; $\gamma$ > 1: overdamped pair)")
+
+    # figure 6: KsB, several inertances, against temperature
+    ksb = paper_model("KsB")
+    res6 = sweep(ksb, TEMPERATURES, vary={"dampers[1].b1": B1_VALUES}, **run)
+    files.append(_write_table(out / "fig6_damping_ratios_b1.csv",
+                              ["b1", "temperature", "damping_ratio_1", "damping_ratio_2"],
+                              zip(res6.column("dampers[1].b1"), res6.column("temperature"),
+                                  res6.column("damping_ratio_1"), res6.column("damping_ratio_2"))))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for i, ax in enumerate(axes, start=1):
+        for b1 in B1_VALUES:
+            rows = res6.column("dampers[1].b1") == b1
+            ax.semilogy(res6.column("temperature")[rows], res6.column(f"damping_ratio_{i}")[rows],
+                        label=f"$b_1$ = {b1:g} kg")
+        ax.set_xlabel("temperature T [°C]")
+        ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="small")
+    files += _finish(fig, out, "fig6_damping_ratios_b1",
+                     r"Figure 6: $\gamma_1$, $\gamma_2$ against temperature for several inertances (KsB)")
+
+    # figure 7: KsB at the reference temperature, against b1, several alpha
+    res7 = sweep(ksb, [T_REFERENCE], vary={"dampers[1].alpha": ALPHAS, "dampers[1].b1": B1_RANGE}, **run)
+    files.append(_write_table(out / "fig7_damping_ratios_alpha.csv",
+                              ["alpha", "b1", "damping_ratio_1", "damping_ratio_2"],
+                              zip(res7.column("dampers[1].alpha"), res7.column("dampers[1].b1"),
+                                  res7.column("damping_ratio_1"), res7.column("damping_ratio_2"))))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for i, ax in enumerate(axes, start=1):
+        for alpha in ALPHAS:
+            rows = res7.column("dampers[1].alpha") == alpha
+            ax.plot(res7.column("dampers[1].b1")[rows], res7.column(f"damping_ratio_{i}")[rows],
+                    label=rf"$\alpha$ = {alpha:g}")
+        ax.set_xlabel(r"inertance $b_1$ [kg]")
+        ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="small")
+    files += _finish(fig, out, "fig7_damping_ratios_alpha",
+                     rf"Figure 7: $\gamma_1$, $\gamma_2$ against inertance for several $\alpha$ "
+                     rf"(KsB, T = {T_REFERENCE:g} °C)")
+
+    # placement: a single damper in storey 1..5
+    place = placement_study()
+    files.append(_write_table(out / "placement.csv",
+                              ["model", "storey", "omega_1", "damping_ratio_1", "damping_ratio_2", "sum_of_drifts"],
+                              place))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    storeys = np.arange(1, 6)
+    width = 0.13
+    names = list(MODELS)
+    for j, name in enumerate(names):
+        rows = [r for r in place if r[0] == name]
+        for ax, col in zip(axes, (3, 4, 5)):
+            ax.bar(storeys + (j - 2.5) * width, [r[col] for r in rows], width, label=name)
+    for ax, lab in zip(axes, (r"damping ratio $\gamma_1$ [–]", r"damping ratio $\gamma_2$ [–]",
+                              r"sum of drifts $S_m(\omega_1)$ [s²]")):
+        ax.set_xlabel("storey holding the single damper")
+        ax.set_ylabel(lab)
+        ax.set_xticks(storeys)
+        ax.grid(True, axis="y", alpha=0.3)
+        ax.legend(title="damper model", fontsize="x-small")
+    axes[2].set_yscale("log")
+    files += _finish(fig, out, "placement",
+                     rf"Placement: one damper in a single storey (T = {T_REFERENCE:g} °C); "
+                     r"higher $\gamma_1$ and lower $S_m$ is better")
+    return PaperStudy(tuple(files))
+
+
+def placement_study(temperature: float = T_REFERENCE):
+    """Rows ``(model, storey, ω₁, γ₁, γ₂, S_m)`` with a single damper in each storey.
+
+    Parameters
+    ----------
+    temperature : float
+        °C.
+    """
+    from .modal import modes
+
+    rows = []
+    for name in MODELS:
+        for storey in range(1, 6):
+            doc = paper_document(name)
+            doc["dampers"][0]["storeys"] = [storey]
+            res = modes(parse_model(doc), temperature)
+            rows.append((name, storey, res.omega[0], res.damping_ratio[0], res.damping_ratio[1],
+                         res.sum_of_drifts))
+    return rows
