@@ -156,6 +156,8 @@ class Model:
     def shift_factors(self, temperatures) -> np.ndarray:
         """Shift factors ``a_T``, shape (groups, temperatures)."""
         temps = np.atleast_1d(np.asarray(temperatures, dtype=float)) if temperatures is not None else None
+        if not self.dampers:
+            return np.ones((0, 1 if temps is None else len(temps)))
         rows = []
         for g, group in enumerate(self.dampers):
             if temps is None or group.material is None:

@@ -375,12 +375,27 @@ def _meet(op, s_b, q_b, t_b, p, opt):
     kappa = np.where(curv > 0, curv / (2.0 * (4.0 * w) ** 2), 0.0)
     delta = np.where(kappa > 0, np.sqrt(0.5 * np.abs(1.0 - t_f) / np.where(kappa > 0, kappa, 1.0)), 4.0 * w)
     delta = np.clip(delta, 4.0 * w, 0.5 * np.abs(s0))
-    S = np.stack([s0 + delta, s0 - delta], axis=1).ravel().astype(complex)
     rep = lambda x: np.repeat(x, 2, axis=0)
-    _, q2, t2, conv2, _ = _newton(op, S, rep(q_f), rep(t_f), rep(p), rep(c), 1e-12, 15, unknown="t")
-    conv2 = conv2.reshape(K, 2).all(axis=1) & (t2.reshape(K, 2) > rep(t_f).reshape(K, 2) - 1e-12).all(axis=1)
-    kind[(~conv2) & (kind == "real")] = "failed"
-    return kind, s0, t_f, (S, q2.real.astype(complex), t2)
+    S = np.zeros(2 * K, dtype=complex)
+    Q = np.zeros((2 * K, q_f.shape[1]), dtype=complex)
+    Tm = np.zeros(2 * K)
+    todo = np.nonzero(kind == "real")[0]
+    for _ in range(8):
+        if not len(todo):
+            break
+        rows = np.stack([2 * todo, 2 * todo + 1], axis=1).ravel()
+        S[rows] = np.stack([s0[todo] + delta[todo], s0[todo] - delta[todo]], axis=1).ravel()
+        _, q2, t2, conv2, _ = _newton(op, S[rows], rep(q_f[todo]), rep(t_f[todo]), rep(p[todo]), rep(c[todo]),
+                                      1e-12, 15, unknown="t")
+        # both starts must lie on this pair's real branch: t above the
+        # meeting value and an eigenvector like the one at the meeting point
+        good = conv2 & (t2 > rep(t_f[todo]) - 1e-12) & (_mac(q2, rep(q_f[todo])) >= 0.5)
+        good = good.reshape(-1, 2).all(axis=1)
+        Q[rows], Tm[rows] = q2.real.astype(complex), t2
+        todo = todo[~good]
+        delta[todo] /= 4.0  # too far: the step reached another branch
+    kind[todo] = "failed"
+    return kind, s0, t_f, (S, Q, Tm)
 
 
 def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions | None = None):
