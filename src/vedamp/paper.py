@@ -63,7 +63,8 @@ def _write_table(path, header, rows):
     buf = io.StringIO()
     buf.write(",".join(header) + "\n")
     for row in rows:
-        buf.write(",".join(v if isinstance(v, str) else repr(float(v)) for v in row) + "\n")
+        buf.write(",".join(v if isinstance(v, str) else str(v) if isinstance(v, int) else repr(float(v))
+                           for v in row) + "\n")
     atomic_write(path, buf.getvalue())
     return Path(path)
 

@@ -26,7 +26,11 @@ Temperature enters through a frequency shift of the viscoelastic elements
 springpot is ``c → a_T^α c`` (eq. 26).  Springs and inerters are not shifted.
 
 The paper's six damper models are constructors at the end of this module:
-:func:`V`, :func:`K`, :func:`VpB`, :func:`KpB`, :func:`VsB`, :func:`KsB`.
+:func:`V`, :func:`K`, :func:`VpB`, :func:`KpB`, :func:`VsB`, :func:`KsB`; so are
+the fractional Zener model :func:`FZ` and the fractional Maxwell model
+:func:`FM`.  :func:`parse_network` reads any network from a short text
+(``"series(parallel(spring(4e5), springpot(4e4, 0.5)), inerter(3000))"``) and
+:meth:`Network.to_text` writes it back.
 """
 
 from __future__ import annotations
@@ -56,8 +60,12 @@ __all__ = [
     "KpB",
     "VsB",
     "KsB",
+    "FZ",
+    "FM",
     "MODELS",
+    "NAMED_MODELS",
     "make_model",
+    "parse_network",
 ]
 
 
@@ -201,6 +209,14 @@ class Network:
         """
         raise NotImplementedError
 
+    def to_text(self) -> str:
+        """The network in the text form :func:`parse_network` reads.
+
+        ``parse_network(net.to_text()) == net`` (numbers are written with
+        ``repr``, so they round-trip exactly).
+        """
+        raise NotImplementedError
+
     def common_denominator(self, max_denominator: int = 64) -> int:
         """Smallest ``q`` with every exponent ``p/q``; raises ValueError if none ≤ max_denominator."""
         q = 1
@@ -274,6 +290,9 @@ class Spring(Network):
     def polynomial(self, q):
         return np.array([self.k]), np.array([1.0])
 
+    def to_text(self):
+        return f"spring({self.k!r})"
+
 
 @dataclass(frozen=True)
 class Springpot(Network):
@@ -336,6 +355,11 @@ class Springpot(Network):
     def polynomial(self, q):
         return _power_poly(self.c, _as_int_power(self.alpha, q)), np.array([1.0])
 
+    def to_text(self):
+        if self.alpha == 1.0:
+            return f"dashpot({self.c!r})"
+        return f"springpot({self.c!r}, {self.alpha!r})"
+
 
 def Dashpot(c: float) -> Springpot:
     """Viscous dashpot, force ``c Δq̇``: a springpot of order 1.
@@ -390,6 +414,9 @@ class Inerter(Network):
     def polynomial(self, q):
         return _power_poly(self.b, 2 * q), np.array([1.0])
 
+    def to_text(self):
+        return f"inerter({self.b!r})"
+
 
 class _Composite(Network):
     def __init__(self, *children: Network):
@@ -417,6 +444,9 @@ class _Composite(Network):
 
     def shifted(self, shift):
         return type(self)(*(c.shifted(shift) for c in self.children))
+
+    def to_text(self):
+        return f"{type(self).__name__.lower()}({', '.join(c.to_text() for c in self.children)})"
 
     def parts(self, s, shift=1.0):
         acc = self.children[0].parts(s, shift)

@@ -164,15 +164,13 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
         if not live.any():
             break
         idx = np.nonzero(live)[0]
-        which = "T dT Tt" if tangent is not None else ("T dT" if unknown == "s" else "T Tt")
-        T, dT, Tt = op.matrices(s[idx], t[idx], p[idx], which)
         qi = q[idx]
-        r = np.einsum("bij,bj->bi", T, qi)
+        T, r, dTq, Ttq = op.linearised(s[idx], t[idx], p[idx], qi)
         g = np.einsum("bi,bi->b", np.conj(c[idx]), qi) - 1.0
-        col = np.einsum("bij,bj->bi", dT if unknown == "s" else Tt, qi)
+        col = dTq if unknown == "s" else Ttq
         rhs = -np.concatenate([r, g[:, None]], axis=1)
         if tangent is not None:
-            tan_rhs = -np.concatenate([np.einsum("bij,bj->bi", Tt, qi), np.zeros((len(idx), 1))], axis=1)
+            tan_rhs = -np.concatenate([Ttq, np.zeros((len(idx), 1))], axis=1)
             xx, ok = _solve(_bordered(T, col, c[idx]), np.stack([rhs, tan_rhs], axis=2))
             x = xx[..., 0]
             tangent[idx[ok]] = xx[ok, :, 1]

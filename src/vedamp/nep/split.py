@@ -140,6 +140,39 @@ class SplitOperator:
         got = dict(zip(names, out))
         return got.get("T"), got.get("dT"), got.get("Tt")
 
+    def linearised(self, s, t, p, q):
+        """``T`` and the products ``T q``, ``∂T/∂s q``, ``∂T/∂t q`` at a batch of points.
+
+        Cheaper than :meth:`matrices` when only the products of the
+        derivatives are needed (Newton's method): they are formed term by term
+        from ``A_k q``.
+
+        Parameters
+        ----------
+        s, t, p : ndarray, shape (B,)
+            As for :meth:`matrices`.
+        q : ndarray, shape (B, N)
+
+        Returns
+        -------
+        T : ndarray, shape (B, N, N)
+        Tq, dTq, Ttq : ndarray, shape (B, N)
+        """
+        f, df = self.coefficients(s, p)
+        w = self._weights(t)
+        B, n = len(f), self.size
+        T = self._combine(w * f).reshape(B, n, n)
+        if self._real_matrices:
+            stack = self._flat.reshape(-1, n, n)
+            Aq = (stack @ np.ascontiguousarray(q.real.T)) + 1j * (stack @ np.ascontiguousarray(q.imag.T))
+        else:
+            Aq = self._flat.reshape(-1, n, n) @ q.T
+        Aq = Aq.transpose(2, 0, 1)  # (B, K, N)
+        Tq = np.einsum("bk,bki->bi", w * f, Aq)
+        dTq = np.einsum("bk,bki->bi", w * df, Aq)
+        Ttq = np.einsum("bk,bki->bi", f * self._damping[None, :], Aq)
+        return T, Tq, dTq, Ttq
+
     def _combine(self, coef):
         """``Σ_k coef[:, k] A_k`` as flat rows; real matrices take two real products."""
         if self._real_matrices:

@@ -1,0 +1,628 @@
+"""Every eigenvalue inside a contour: Beyn's integral method.
+
+For a matrix function ``T(s)`` holomorphic inside and on a closed contour
+``Γ`` (here: the pole-free split operator of :mod:`vedamp.nep.split` at
+``t = 1``), Keldysh's theorem gives ``T(s)^{-1} = Σ_j v_j w_jᴴ / (s − λ_j) + R(s)``
+with ``R`` holomorphic, the sum over the eigenvalues ``λ_j`` inside ``Γ``.  So
+the contour moments::
+
+    A_p = (1/2πi) ∮_Γ μ(s)^p T(s)^{-1} V ds,     μ(s) = (s − c)/ρ,
+
+of a probing matrix ``V`` (``N × ℓ``, random, seeded) contain only the
+eigenvalues inside.  With ``K`` moments the block Hankel matrices::
+
+    B0 = [A_{i+j}],   B1 = [A_{i+j+1}],     i, j = 0 … K−1   (KN × Kℓ)
+
+have rank ``k`` = the number of eigenvalues inside (counted with multiplicity,
+for semi-simple eigenvalues); from the SVD ``B0 = U Σ Wᴴ`` truncated to rank
+``k``, the eigenvalues of ``U_kᴴ B1 W_k Σ_k^{-1}`` are ``μ(λ_j)`` and the first
+``N`` rows of ``U_k`` times its eigenvectors are the ``v_j`` (W.-J. Beyn, Linear
+Algebra Appl. 436 (2012) 3839–3863, sections 3 and 5).
+
+Independently, the argument principle counts the eigenvalues inside::
+
+    (1/2πi) ∮_Γ tr(T(s)^{-1} T'(s)) ds = Σ_j (algebraic multiplicity of λ_j),
+
+evaluated with the same quadrature nodes; the rank decision from the singular
+values must agree with it, otherwise :class:`~vedamp.errors.ConvergenceError`.
+
+Quadrature is adaptive: each side of the contour is cut into panels, each
+integrated with the 15-point Gauss–Kronrod rule, and a panel whose Kronrod and
+embedded 7-point Gauss values of ``T^{-1}`` and of the trace differ by more than
+the tolerance is halved, so an eigenvalue near the contour, or the branch point
+``s = 0`` of ``s^α`` near it, is resolved by small panels there.  Eigenvalues
+closer together than ``cluster_tol`` (relative to the contour's size) are
+recomputed with a second, small circle around the cluster.  Each eigenvalue is
+then refined by Newton's method on the bordered system of
+:mod:`vedamp.nep.continuation` and certified by its relative residual.
+
+For a problem with fractional powers (``op.real`` false) ``s^α`` has its branch
+cut on the negative real axis and ``T`` is holomorphic only off ``(−∞, 0]``:
+a region that touches that half-line is rejected with
+:class:`~vedamp.errors.InputError`.  Nothing here knows about structures.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConvergenceError, InputError
+from .continuation import _mac, _newton, _normaliser
+from .split import SplitOperator
+
+__all__ = [
+    "Rectangle",
+    "Ellipse",
+    "circle",
+    "ContourOptions",
+    "ArgumentPrinciple",
+    "ContourResult",
+    "argument_principle",
+    "contour_eigenvalues",
+]
+
+# -- 15-point Gauss–Kronrod rule on [-1, 1] (QUADPACK qk15) ------------------------------------
+_XK = np.array([0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+                0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+                0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+                0.207784955007898467600689403773245, 0.0])
+_WK = np.array([0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+                0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+                0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+                0.204432940075298892414161999234649, 0.209482141084727828012999174891714])
+_WG = np.array([0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+                0.381830050505118944950369775488975, 0.417959183673469387755102040816327])
+_X15 = np.concatenate([-_XK[:-1], _XK[::-1]])                      # ascending
+_W15 = np.concatenate([_WK[:-1], _WK[::-1]])
+_G7 = np.zeros(15)
+_G7[[1, 3, 5, 9, 11, 13]] = np.concatenate([_WG[:-1], _WG[:-1][::-1]])
+_G7[7] = _WG[-1]
+
+
+# -- regions ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Rectangle:
+    """The rectangle ``re0 ≤ Re s ≤ re1``, ``im0 ≤ Im s ≤ im1`` of the s-plane.
+
+    Parameters
+    ----------
+    re0, re1, im0, im1 : float
+        Edges, 1/s; ``re0 < re1`` and ``im0 < im1``.
+    """
+
+    re0: float
+    re1: float
+    im0: float
+    im1: float
+
+    def __post_init__(self):
+        vals = [float(v) for v in (self.re0, self.re1, self.im0, self.im1)]
+        if not all(math.isfinite(v) for v in vals):
+            raise InputError("region", "edges must be finite numbers")
+        if not (vals[0] < vals[1] and vals[2] < vals[3]):
+            raise InputError("region", f"needs RE0 < RE1 and IM0 < IM1, got {vals}")
+        for name, v in zip(("re0", "re1", "im0", "im1"), vals):
+            object.__setattr__(self, name, v)
+
+    @property
+    def centre(self) -> complex:
+        """Centre of the rectangle, 1/s."""
+        return complex(0.5 * (self.re0 + self.re1), 0.5 * (self.im0 + self.im1))
+
+    @property
+    def radius(self) -> float:
+        """Half the diagonal, 1/s: every point of the region is this close to the centre."""
+        return 0.5 * math.hypot(self.re1 - self.re0, self.im1 - self.im0)
+
+    def contains(self, s, margin: float = 0.0):
+        """True where ``s`` lies in the closed rectangle grown by ``margin`` (1/s) on every side."""
+        s = np.asarray(s, dtype=complex)
+        return ((s.real >= self.re0 - margin) & (s.real <= self.re1 + margin)
+                & (s.imag >= self.im0 - margin) & (s.imag <= self.im1 + margin))
+
+    def crosses_cut(self) -> bool:
+        """True when the closed rectangle meets the half-line ``(−∞, 0]``."""
+        return self.im0 <= 0.0 <= self.im1 and self.re0 <= 0.0
+
+    def segments(self):
+        """The boundary, counter-clockwise, as ``(z(t), z'(t))`` of ``t ∈ [0, 1]`` per side."""
+        corners = [complex(self.re0, self.im0), complex(self.re1, self.im0),
+                   complex(self.re1, self.im1), complex(self.re0, self.im1)]
+        out = []
+        for a, b in zip(corners, corners[1:] + corners[:1]):
+            out.append((lambda t, a=a, b=b: a + (b - a) * t, lambda t, a=a, b=b: np.full(np.shape(t), b - a)))
+        return out
+
+    def to_list(self) -> list:
+        """``[re0, re1, im0, im1]``."""
+        return [self.re0, self.re1, self.im0, self.im1]
+
+
+@dataclass(frozen=True)
+class Ellipse:
+    """The ellipse ``((Re s − Re c)/a)² + ((Im s − Im c)/b)² ≤ 1``.
+
+    Parameters
+    ----------
+    centre : complex
+        1/s.
+    a, b : float
+        Semi-axes along the real and the imaginary axis, 1/s (positive).
+    """
+
+    centre: complex
+    a: float
+    b: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "centre", complex(self.centre))
+        for name in ("a", "b"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v > 0):
+                raise InputError("region", f"semi-axis {name} must be positive and finite, got {v}")
+            object.__setattr__(self, name, v)
+
+    @property
+    def radius(self) -> float:
+        """The larger semi-axis, 1/s."""
+        return max(self.a, self.b)
+
+    def contains(self, s, margin: float = 0.0):
+        """True where ``s`` lies in the closed ellipse with semi-axes grown by ``margin``."""
+        d = np.asarray(s, dtype=complex) - self.centre
+        return (d.real / (self.a + margin)) ** 2 + (d.imag / (self.b + margin)) ** 2 <= 1.0
+
+    def crosses_cut(self) -> bool:
+        """True when the closed ellipse meets the half-line ``(−∞, 0]``."""
+        y = self.centre.imag / self.b
+        if abs(y) > 1.0:
+            return False
+        return self.centre.real - self.a * math.sqrt(1.0 - y * y) <= 0.0
+
+    def segments(self):
+        """The boundary, counter-clockwise, as one ``(z(t), z'(t))`` of ``t ∈ [0, 1]``."""
+        c, a, b = self.centre, self.a, self.b
+        tau = 2.0 * math.pi
+        return [(lambda t: c + a * np.cos(tau * t) + 1j * b * np.sin(tau * t),
+                 lambda t: tau * (-a * np.sin(tau * t) + 1j * b * np.cos(tau * t)))]
+
+    def to_list(self) -> list:
+        """``[Re c, Im c, a, b]``."""
+        return [self.centre.real, self.centre.imag, self.a, self.b]
+
+
+def circle(centre: complex, radius: float) -> Ellipse:
+    """The disc ``|s − centre| ≤ radius`` (1/s) as an :class:`Ellipse`."""
+    return Ellipse(centre, radius, radius)
+
+
+# -- options and results -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ContourOptions:
+    """Settings of :func:`contour_eigenvalues`.
+
+    Parameters
+    ----------
+    panels : int
+        Initial number of quadrature panels along the contour (each with 15
+        Gauss–Kronrod nodes); refined adaptively.
+    quad_tol : float
+        Relative accuracy asked of each panel's integral of ``T^{-1}``, as a
+        share of ``∮ ‖T^{-1}‖ |ds|``.
+    max_nodes : int
+        Quadrature nodes allowed in all (the "quadrature size" limit).
+    probes : int or None
+        Columns ``ℓ`` of the probing matrix; ``N`` (the operator's size) by
+        default.
+    rank_tol : float
+        Singular values of ``B0`` below ``rank_tol`` times the largest count
+        as zero.
+    cluster_tol : float
+        Eigenvalues closer than ``cluster_tol`` times the contour's radius are
+        recomputed on a small circle around them.
+    newton_tol : float
+        Relative Newton tolerance on the eigenvalue.
+    max_newton : int
+        Newton iterations per eigenvalue.
+    residual_tol : float
+        An eigenpair with relative residual (see
+        :meth:`SplitOperator.relative_residual`) at most this is certified.
+    seed : int
+        Seed of the random probing matrix (results are reproducible).
+    """
+
+    panels: int = 32
+    quad_tol: float = 1e-13
+    max_nodes: int = 200_000
+    probes: int | None = None
+    rank_tol: float = 1e-9
+    cluster_tol: float = 1e-5
+    newton_tol: float = 1e-15
+    max_newton: int = 12
+    residual_tol: float = 1e-10
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class ArgumentPrinciple:
+    """The number of eigenvalues inside a contour by the argument principle.
+
+    Attributes
+    ----------
+    value : complex
+        ``(1/2πi) ∮ tr(T^{-1} T') ds``; an integer up to quadrature error.
+    count : int
+        ``value`` rounded.
+    nodes : int
+        Quadrature nodes used.
+    """
+
+    value: complex
+    count: int
+    nodes: int
+
+
+@dataclass(frozen=True)
+class ContourResult:
+    """Eigenvalues found inside a region by :func:`contour_eigenvalues`.
+
+    Attributes
+    ----------
+    region : Rectangle or Ellipse
+    problem : int
+        Index ``p`` of the problem in the operator's batch.
+    eigenvalues : ndarray of complex, shape (k,)
+        1/s, refined by Newton's method.
+    vectors : ndarray of complex, shape (k, N)
+        Right eigenvectors, unit 2-norm.
+    residuals : ndarray, shape (k,)
+        Relative residuals ``‖T(λ)v‖ / (Σ|f_k(λ)| ‖A_k‖_F ‖v‖)``.
+    newton : ndarray of bool, shape (k,)
+        Newton's method converged and was kept (otherwise the contour value is
+        reported).
+    certified : ndarray of bool, shape (k,)
+        Residual at most ``residual_tol`` and the eigenvalue inside the region.
+    inside : ndarray of bool, shape (k,)
+        The eigenvalue lies in the closed region.
+    singular_values : ndarray
+        Of ``B0``, relative to the largest.
+    rank : int
+        Number of singular values above ``rank_tol``: the contour's count.
+    argument : ArgumentPrinciple
+        The independent count.
+    nodes : int
+        Quadrature nodes on the region's contour.
+    """
+
+    region: object
+    problem: int
+    eigenvalues: np.ndarray
+    vectors: np.ndarray
+    residuals: np.ndarray
+    newton: np.ndarray
+    certified: np.ndarray
+    inside: np.ndarray
+    singular_values: np.ndarray
+    rank: int
+    argument: ArgumentPrinciple
+    nodes: int
+
+    @property
+    def count(self) -> int:
+        """Number of eigenvalues found (equal to ``rank`` and to ``argument.count``)."""
+        return len(self.eigenvalues)
+
+
+# -- quadrature --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Nodes:
+    """Accepted quadrature nodes: points, weights ``w = ω_GK z'(t) dt / (2πi)``, ``T^{-1}``, trace."""
+
+    z: list = field(default_factory=list)
+    w: list = field(default_factory=list)
+    tinv: list = field(default_factory=list)
+    trace: list = field(default_factory=list)
+
+    def arrays(self):
+        return (np.concatenate(self.z), np.concatenate(self.w), np.concatenate(self.tinv),
+                np.concatenate(self.trace))
+
+
+def _inverse(op, z, p):
+    """``T(z)^{-1}`` and ``tr(T^{-1} T')`` at points ``z`` of problem ``p``; None where singular."""
+    T, dT, _ = op.matrices(z, np.ones(len(z)), np.full(len(z), p), "T dT")
+    try:
+        tinv = np.linalg.inv(T)
+    except np.linalg.LinAlgError:
+        tinv = np.empty_like(T)
+        for i in range(len(T)):
+            try:
+                tinv[i] = np.linalg.inv(T[i])
+            except np.linalg.LinAlgError:
+                tinv[i] = np.nan
+    trace = np.einsum("bij,bji->b", tinv, dT)
+    return tinv, trace
+
+
+def _integrate(op, region, p, opt: ContourOptions) -> _Nodes:
+    """Adaptive Gauss–Kronrod quadrature of ``T^{-1}`` and ``tr(T^{-1}T')`` along the boundary."""
+    segs = region.segments()
+    lengths = []
+    for z, dz in segs:  # arc length of each side, for the initial panels and the error shares
+        t = 0.5 * (_X15 + 1.0)
+        lengths.append(float(np.sum(0.5 * _W15 * np.abs(dz(t)))))
+    total = sum(lengths)
+    pending = []
+    for k, L in enumerate(lengths):
+        m = max(2, int(round(opt.panels * L / total)))
+        edges = np.linspace(0.0, 1.0, m + 1)
+        pending += [(k, a, b) for a, b in zip(edges[:-1], edges[1:])]
+    nodes = _Nodes()
+    scale = None
+    used = 0
+    while pending:
+        P = len(pending)
+        used += 15 * P
+        if used > opt.max_nodes:
+            worst = pending[0]
+            z0 = segs[worst[0]][0](np.array([0.5 * (worst[1] + worst[2])]))[0]
+            raise ConvergenceError(
+                f"contour quadrature did not converge with {opt.max_nodes} nodes: an eigenvalue lies on or "
+                f"very close to the contour near s = {z0:.6g}; move the region's edges")
+        seg = np.array([q[0] for q in pending])
+        a = np.array([q[1] for q in pending])
+        b = np.array([q[2] for q in pending])
+        t = 0.5 * (a + b)[:, None] + 0.5 * (b - a)[:, None] * _X15[None, :]
+        z = np.empty(t.shape, dtype=complex)
+        dz = np.empty(t.shape, dtype=complex)
+        for k in np.unique(seg):
+            rows = seg == k
+            z[rows], dz[rows] = segs[k][0](t[rows]), segs[k][1](t[rows])
+        tinv, trace = _inverse(op, z.ravel(), p)
+        if not (np.all(np.isfinite(tinv)) and np.all(np.isfinite(trace))):
+            bad = z.ravel()[~np.isfinite(trace) | ~np.all(np.isfinite(tinv), axis=(1, 2))][0]
+            raise ConvergenceError(f"T(s) is singular on the contour at s = {bad:.6g}: an eigenvalue lies on "
+                                   "the region's boundary; move its edges")
+        n = tinv.shape[-1]
+        half = 0.5 * (b - a)[:, None] * dz / (2j * math.pi)          # (P, 15)
+        tinv = tinv.reshape(P, 15, n, n)
+        trace = trace.reshape(P, 15)
+        wk, wg = half * _W15[None, :], half * _G7[None, :]
+        err_t = np.linalg.norm(np.einsum("pk,pkij->pij", wk - wg, tinv), axis=(1, 2))
+        err_a = np.abs(np.sum((wk - wg) * trace, axis=1))
+        mass = np.einsum("pk,pk->p", np.abs(wk), np.linalg.norm(tinv, axis=(2, 3)))
+        arclen = np.sum(np.abs(wk), axis=1) * 2.0 * math.pi
+        if scale is None:
+            scale = float(np.sum(mass))
+        share = arclen / total
+        good = (err_t <= opt.quad_tol * scale * np.maximum(share, 1e-6)) & (err_a <= 1e-6 * np.maximum(share, 1e-3))
+        good |= (b - a) < 1e-12  # cannot split further; the count check will tell
+        for i in np.nonzero(good)[0]:
+            nodes.z.append(z[i])
+            nodes.w.append(wk[i])
+            nodes.tinv.append(tinv[i])
+            nodes.trace.append(trace[i])
+        pending = []
+        for i in np.nonzero(~good)[0]:
+            mid = 0.5 * (a[i] + b[i])
+            pending += [(int(seg[i]), a[i], mid), (int(seg[i]), mid, b[i])]
+    return nodes
+
+
+def _check_region(op: SplitOperator, region):
+    if not op.real and region.crosses_cut():
+        raise InputError("region", "meets the branch cut of s^alpha on the negative real axis (or the branch "
+                                   "point s = 0): keep it in Im s > 0 for fractional orders")
+
+
+def _count(value: complex) -> int:
+    count = int(round(value.real))
+    if abs(value - count) > 0.05:
+        raise ConvergenceError(f"argument principle gave {value:.4g}, not an integer: an eigenvalue lies on or "
+                               "very close to the contour; move the region's edges")
+    return count
+
+
+def argument_principle(op: SplitOperator, region, problem: int = 0,
+                       options: ContourOptions | None = None) -> ArgumentPrinciple:
+    """Count the eigenvalues of ``T(s)`` inside ``region`` by the argument principle.
+
+    Parameters
+    ----------
+    op : SplitOperator
+        Evaluated at homotopy parameter 1 (the full problem).
+    region : Rectangle or Ellipse
+        In the s-plane (1/s); must not meet ``(−∞, 0]`` unless ``op.real``.
+    problem : int
+        Index ``p`` of the problem in the operator's batch.
+    options : ContourOptions, optional
+
+    Returns
+    -------
+    ArgumentPrinciple
+    """
+    opt = options or ContourOptions()
+    _check_region(op, region)
+    _, w, _, trace = _integrate(op, region, problem, opt).arrays()
+    value = complex(np.sum(w * trace))
+    return ArgumentPrinciple(value, _count(value), len(w))
+
+
+# -- Beyn's method ------------------------------------------------------------------------------------------
+
+
+def _beyn(op, region, p, opt, rng):
+    """Eigenvalues and eigenvectors inside ``region`` from the contour moments (unrefined)."""
+    z, w, tinv, trace = _integrate(op, region, p, opt).arrays()
+    ap_value = complex(np.sum(w * trace))
+    ap = ArgumentPrinciple(ap_value, _count(ap_value), len(z))
+    k = ap.count
+    N = op.size
+    ell = min(N, opt.probes or N)
+    if k == 0:
+        return np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap
+    V = rng.standard_normal((N, ell)) + 1j * rng.standard_normal((N, ell))
+    V /= np.linalg.norm(V, axis=0)
+    c = complex(getattr(region, "centre", 0.0))
+    rho = region.radius
+    mu = (z - c) / rho
+    X = tinv @ V                                                        # (B, N, ℓ)
+    K0 = max(1, math.ceil((k + 2) / ell))
+    # more moments if the eigenvectors inside are linearly dependent (rank deficient with K0)
+    for K in range(K0, K0 + 4):
+        moments = [np.einsum("b,bij->ij", w * mu**q, X) for q in range(2 * K)]
+        B0 = np.block([[moments[i + j] for j in range(K)] for i in range(K)])
+        B1 = np.block([[moments[i + j + 1] for j in range(K)] for i in range(K)])
+        U, sv, Wh = np.linalg.svd(B0, full_matrices=False)
+        rel = sv / sv[0]
+        rank = int(np.sum(rel > opt.rank_tol))
+        if rank >= k:
+            break
+    if rank != k:
+        raise ConvergenceError(
+            f"the contour's rank ({rank}, singular values relative to the largest: "
+            f"{', '.join(f'{x:.1e}' for x in rel[:k + 3])}) disagrees with the argument principle ({k}) "
+            f"in region {region.to_list()}")
+    small = U[:, :k].conj().T @ B1 @ Wh[:k].conj().T / sv[:k][None, :]
+    mu_j, Y = np.linalg.eig(small)
+    vecs = (U[:N, :k] @ Y).T
+    vecs /= np.linalg.norm(vecs, axis=1)[:, None]
+    return c + rho * mu_j, vecs, rel, rank, ap
+
+
+def _clusters(lam, tol):
+    """Groups (lists of indices) of eigenvalues closer than ``tol`` to a neighbour, size ≥ 2."""
+    k = len(lam)
+    parent = list(range(k))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i in range(k):
+        for j in range(i + 1, k):
+            if abs(lam[i] - lam[j]) <= tol:
+                parent[find(i)] = find(j)
+    groups: dict[int, list] = {}
+    for i in range(k):
+        groups.setdefault(find(i), []).append(i)
+    return [g for g in groups.values() if len(g) > 1]
+
+
+def _zoom(op, lam, vecs, p, opt, rng, region_radius):
+    """Recompute each cluster of close eigenvalues on a small circle around it."""
+    for group in _clusters(lam, opt.cluster_tol * region_radius):
+        centre = complex(np.mean(lam[group]))
+        diam = max(abs(lam[i] - lam[j]) for i in group for j in group)
+        others = [abs(lam[i] - centre) for i in range(len(lam)) if i not in group]
+        gap = min(others) if others else math.inf
+        r = max(20.0 * diam, 1e-8 * max(abs(centre), region_radius))
+        r = min(r, 0.5 * gap, 1e-2 * region_radius)
+        disc = circle(centre, r)
+        if r <= diam or (not op.real and disc.crosses_cut()):
+            continue
+        mu, v, _, _, ap = _beyn(op, disc, p, opt, rng)
+        if ap.count != len(group):
+            raise ConvergenceError(f"a cluster of {len(group)} eigenvalues near s = {centre:.6g} holds "
+                                   f"{ap.count} by the argument principle on a circle of radius {r:.2g}")
+        lam[group], vecs[group] = mu, v
+    return lam, vecs
+
+
+def _refine(op, lam, vecs, p, opt, scale):
+    """Newton's method from each contour eigenpair; keeps a result only if it stayed close and distinct."""
+    k = len(lam)
+    pp = np.full(k, p)
+    s, q, _, conv, _ = _newton(op, lam.astype(complex), vecs, np.ones(k), pp, _normaliser(vecs), opt.newton_tol,
+                               opt.max_newton)
+    q = q / np.linalg.norm(q, axis=1)[:, None]
+    near = np.abs(s - lam) <= 1e-6 * scale
+    similar = _mac(q, vecs) >= 0.5
+    keep = conv & near & similar & np.isfinite(s)
+    # two starts that converged to the same eigenpair: keep neither refinement
+    for i in range(k):
+        for j in range(i + 1, k):
+            if keep[i] and keep[j] and abs(s[i] - s[j]) <= 1e-12 * scale and _mac(q[i:i + 1], q[j:j + 1])[0] > 0.99:
+                keep[i] = keep[j] = False
+    s_out = np.where(keep, s, lam)
+    q_out = np.where(keep[:, None], q, vecs)
+    return s_out, q_out, keep
+
+
+def _snap_real(op, s, q, p):
+    """For a real problem: put eigenvalues that are real up to rounding on the real axis."""
+    if not op.real or not len(s):
+        return s, q
+    s, q = s.copy(), q.copy()
+    for i in range(len(s)):
+        if abs(s[i].imag) > 1e-10 * abs(s[i]):
+            continue
+        partner = np.abs(s - np.conj(s[i])) <= 4.0 * abs(s[i].imag)
+        partner[i] = False
+        if partner.any():  # a genuinely complex pair very close to the axis
+            continue
+        k = int(np.argmax(np.abs(q[i])))
+        v = (q[i] / q[i, k]).real.astype(complex)
+        v /= np.linalg.norm(v)
+        r_new = op.relative_residual(np.array([s[i].real]), v[None, :], np.array([p]))[0]
+        r_old = op.relative_residual(s[i:i + 1], q[i:i + 1], np.array([p]))[0]
+        if r_new <= max(10.0 * r_old, 1e-13):
+            s[i], q[i] = complex(s[i].real, 0.0), v
+    return s, q
+
+
+def contour_eigenvalues(op: SplitOperator, region, problem: int = 0,
+                        options: ContourOptions | None = None) -> ContourResult:
+    """Every eigenvalue of ``T(s)`` inside a region, by Beyn's contour-integral method.
+
+    Parameters
+    ----------
+    op : SplitOperator
+        Evaluated at homotopy parameter 1.  Must be holomorphic inside and on
+        the contour: for a problem with fractional powers (``op.real`` false)
+        the region must not meet the branch cut ``(−∞, 0]``.
+    region : Rectangle or Ellipse
+        In the s-plane, 1/s.
+    problem : int
+        Index ``p`` of the problem in the operator's batch.
+    options : ContourOptions, optional
+
+    Returns
+    -------
+    ContourResult
+        Eigenvalues sorted by imaginary, then real part.
+
+    Raises
+    ------
+    InputError
+        The region meets the branch cut (field ``"region"``).
+    ConvergenceError
+        The quadrature did not converge (an eigenvalue on or next to the
+        contour), or the contour's rank disagrees with the argument principle.
+    """
+    opt = options or ContourOptions()
+    _check_region(op, region)
+    rng = np.random.default_rng(opt.seed)
+    lam, vecs, rel, rank, ap = _beyn(op, region, problem, opt, rng)
+    scale = region.radius
+    lam, vecs = _zoom(op, lam, vecs, problem, opt, rng, scale)
+    s, q, kept = _refine(op, lam, vecs, problem, opt, scale)
+    s, q = _snap_real(op, s, q, problem)
+    k = len(s)
+    res = op.relative_residual(s, q, np.full(k, problem)) if k else np.zeros(0)
+    inside = region.contains(s, margin=1e-12 * scale) if k else np.zeros(0, bool)
+    order = np.lexsort((s.real, s.imag)) if k else np.zeros(0, int)
+    cert = (res <= opt.residual_tol) & inside
+    return ContourResult(region, int(problem), s[order], q[order], res[order], kept[order], cert[order],
+                         inside[order], rel, rank, ap, ap.nodes)

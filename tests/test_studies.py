@@ -1,0 +1,296 @@
+"""Sweeps and the paper's study: rows equal pointwise solves, and the figures' data are right."""
+
+from __future__ import annotations
+
+import csv
+import io
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import vedamp
+from vedamp import studies
+from vedamp.cli import main
+from vedamp.demo import paper_document, paper_model
+from vedamp.exact import exact_eigenvalues
+from vedamp.modelfile import example_text, parse_model
+from vedamp.studies import SweepResult, set_parameter, sweep
+
+TEMPS = np.linspace(-10.0, 60.0, 8)
+
+
+def run(capsys, *argv):
+    with pytest.raises(SystemExit) as exc:
+        main(list(argv))
+        raise SystemExit(0)
+    out, err = capsys.readouterr()
+    return exc.value.code or 0, out, err
+
+
+@pytest.fixture
+def example(tmp_path):
+    path = tmp_path / "paper.toml"
+    path.write_text(example_text())
+    return path
+
+
+def test_columns_follow_the_contract():
+    res = sweep(paper_model("KsB"), TEMPS)
+    assert res.columns == ("temperature", *(f"omega_{i}" for i in range(1, 6)),
+                           *(f"damping_ratio_{i}" for i in range(1, 6)), "sum_of_drifts")
+    res = sweep(paper_model("KsB"), [20.0], vary={"dampers[1].b1": [1000.0, 2000.0]})
+    assert res.columns[:2] == ("dampers[1].b1", "temperature")
+    assert len(res) == 2
+
+
+@pytest.mark.parametrize("name", ["V", "KsB", "VsB"])
+def test_temperature_sweep_rows_equal_pointwise_modes(name):
+    model = paper_model(name)
+    res = sweep(model, TEMPS)
+    for row in res.data:
+        point = vedamp.modes(model, row[0])
+        np.testing.assert_allclose(row[1:6], point.omega, rtol=1e-12)
+        np.testing.assert_allclose(row[6:11], point.damping_ratio, rtol=1e-10)
+        np.testing.assert_allclose(row[11], point.sum_of_drifts, rtol=1e-10)
+
+
+def test_parameter_sweep_rows_equal_pointwise_modes_and_do_not_depend_on_the_grid():
+    model = paper_model("KsB")
+    coarse = sweep(model, [0.0, 20.0], vary={"dampers[1].b1": [1000.0, 4000.0], "dampers[1].alpha": [0.5, 1.0]})
+    fine = sweep(model, [0.0, 10.0, 20.0],
+                 vary={"dampers[1].b1": [1000.0, 2500.0, 4000.0], "dampers[1].alpha": [0.5, 0.75, 1.0]})
+    assert len(coarse) == 8 and len(fine) == 27
+    index = {tuple(r[:3]): r for r in fine.data}
+    for row in coarse.data:
+        b1, alpha, T = row[:3]
+        doc = paper_document("KsB", b1=b1, alpha=alpha)
+        point = vedamp.modes(parse_model(doc), T)
+        np.testing.assert_allclose(row[3:8], point.omega, rtol=1e-12)
+        np.testing.assert_allclose(row[8:13], point.damping_ratio, rtol=1e-10)
+        np.testing.assert_allclose(index[(b1, alpha, T)], row, rtol=1e-10)
+
+
+def test_sweep_against_exact_linearisation():
+    """Independent check: every omega/gamma pair of a sweep is an eigenvalue of the exact linearisation."""
+    model = paper_model("KsB")
+    res = sweep(model, TEMPS, vary={"dampers[1].alpha": [0.5, 1.0]})
+    for row in res.data:
+        alpha, T = row[0], row[1]
+        m = parse_model(paper_document("KsB", alpha=alpha))
+        exact = exact_eigenvalues(m, T).eigenvalues
+        for w, g in zip(row[2:7], row[7:12]):
+            if g < 1:
+                s = w * (-g + 1j * np.sqrt(1 - g * g))
+                assert np.min(np.abs(exact - s)) <= 1e-7 * w
+
+
+def test_storey_stiffness_and_all_storeys():
+    model = paper_model("V")
+    res = sweep(model, [20.0], vary={"structure.stiffnesses[1]": [2.0e6, 3.0e6], "structure.masses": [4000.0]})
+    doc = paper_document("V")
+    doc["structure"]["stiffnesses"][0] = 3.0e6
+    doc["structure"]["masses"] = [4000.0] * 5
+    point = vedamp.modes(parse_model(doc), 20.0)
+    np.testing.assert_allclose(res.data[1, 3:8], point.omega, rtol=1e-12)
+
+
+def test_set_parameter_paths_and_mistakes():
+    doc = paper_document("KsB")
+    assert set_parameter(doc, "b1", 10.0)["dampers"][0]["b1"] == 10.0
+    assert set_parameter(doc, "materials.deltane350.wlf.C1", 7.0)["materials"]["deltane350"]["wlf"]["C1"] == 7.0
+    assert set_parameter(doc, "structure.stiffnesses", 1.0)["structure"]["stiffnesses"] == [1.0] * 5
+    assert doc["dampers"][0]["b1"] == 3000.0  # the original is untouched
+    for bad in ("dampers[2].b1", "structure.stiffnesses[6]", "nosuch.field", "dampers[1]", "a..b",
+                "structure.type"):
+        with pytest.raises(vedamp.InputError) as err:
+            set_parameter(doc, bad, 1.0)
+        assert err.value.field == "--vary"
+    two = paper_document("KsB")
+    two["dampers"].append(dict(two["dampers"][0]))
+    with pytest.raises(vedamp.InputError, match="ambiguous"):
+        set_parameter(two, "b1", 1.0)
+
+
+def test_bad_values_are_named():
+    with pytest.raises(vedamp.InputError) as err:
+        sweep(paper_model("KsB"), [20.0], vary={"dampers[1].alpha": [0.5, 1.5]})
+    assert "alpha" in str(err.value) and err.value.field.startswith("--vary")
+    with pytest.raises(vedamp.InputError) as err:
+        sweep(paper_model("KsB"), [-200.0])
+    assert err.value.field == "temperature"
+    with pytest.raises(vedamp.InputError, match="model read from a model file"):
+        model = paper_model("KsB")
+        sweep(vedamp.Model(model.structure, model.dampers, 20.0), [20.0], vary={"b1": [1.0]})
+
+
+def test_executors_give_the_same_table():
+    model = paper_model("KsB")
+    vary = {"dampers[1].b1": [1000.0, 3000.0, 5000.0]}
+    serial = sweep(model, TEMPS, vary=vary)
+    with ThreadPoolExecutor(2) as ex:
+        threads = sweep(model, TEMPS, vary=vary, executor=ex, chunk_size=3)
+    with ProcessPoolExecutor(2) as ex:
+        procs = sweep(model, TEMPS, vary=vary, executor=ex)
+    np.testing.assert_allclose(threads.data, serial.data, rtol=1e-12)
+    np.testing.assert_allclose(procs.data, serial.data, rtol=1e-12)
+
+
+def test_dask_cluster_gives_the_same_table():
+    distributed = pytest.importorskip("distributed")
+    model = paper_model("KsB")
+    vary = {"dampers[1].b1": [1000.0, 3000.0]}
+    serial = sweep(model, TEMPS, vary=vary)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        remote = sweep(model, TEMPS, vary=vary, executor=client.get_executor())
+    np.testing.assert_allclose(remote.data, serial.data, rtol=1e-12)
+
+
+def test_output_is_written_and_resumed(tmp_path, monkeypatch):
+    model = paper_model("KsB")
+    out = tmp_path / "sweep.csv"
+    full = sweep(model, TEMPS, vary={"dampers[1].b1": [1000.0, 3000.0, 5000.0]}, output=out)
+    assert SweepResult.from_csv(out).columns == full.columns
+    np.testing.assert_array_equal(SweepResult.from_csv(out).data, full.data)
+
+    # an interrupted sweep: the file holds the first point only
+    lines = out.read_text().splitlines()
+    out.write_text("\n".join(lines[:1 + len(TEMPS)]) + "\n")
+    calls = []
+    original = studies._solve_chunk
+
+    def counting(m, temps, options=None):
+        calls.append(len(temps))
+        return original(m, temps, options)
+
+    monkeypatch.setattr(studies, "_solve_chunk", counting)
+    resumed = sweep(model, TEMPS, vary={"dampers[1].b1": [1000.0, 3000.0, 5000.0]}, output=out, resume=True)
+    assert calls == [len(TEMPS), len(TEMPS)]  # only the two missing points were computed
+    np.testing.assert_allclose(resumed.data, full.data, rtol=1e-12)
+    with pytest.raises(vedamp.InputError, match="columns"):
+        sweep(model, TEMPS, output=out, resume=True)
+
+
+def test_interrupted_sweep_keeps_what_was_done(tmp_path, monkeypatch):
+    model = paper_model("KsB")
+    out = tmp_path / "sweep.csv"
+    original = studies._solve_chunk
+    calls = []
+
+    def interrupting(m, temps, options=None):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return original(m, temps, options)
+
+    monkeypatch.setattr(studies, "_solve_chunk", interrupting)
+    with pytest.raises(KeyboardInterrupt):
+        sweep(model, TEMPS, vary={"dampers[1].b1": [1000.0, 3000.0]}, output=out)
+    header, rows = studies.read_csv(out)
+    assert len(rows) == len(TEMPS) and np.all(rows[:, 0] == 1000.0)
+
+
+def test_result_object():
+    res = sweep(paper_model("K"), TEMPS)
+    frame = pytest.importorskip("pandas") and res.to_pandas()
+    assert list(frame.columns) == list(res.columns)
+    text = res.to_csv()
+    header = next(csv.reader(io.StringIO(text)))
+    assert tuple(header) == res.columns
+    assert "gamma_1" in res.table()
+    with pytest.raises(KeyError):
+        res.column("nope")
+
+
+def test_cli_sweep_csv_and_plot(capsys, example, tmp_path):
+    status, out, err = run(capsys, "sweep", str(example), "--temperature", "0:40:5", "--vary",
+                           "dampers[1].b1=1000:3000:2", "--format", "csv", "--plot", str(tmp_path / "s.png"),
+                           "--quiet")
+    assert (status, err) == (0, "")
+    rows = list(csv.reader(io.StringIO(out)))
+    assert rows[0][:3] == ["dampers[1].b1", "temperature", "omega_1"]
+    assert rows[0][-1] == "sum_of_drifts" and len(rows) == 11
+    assert (tmp_path / "s.png").stat().st_size > 1000
+    status, out, err = run(capsys, "sweep", str(example), "--temperature", "10:20:3")
+    assert status == 0 and "gamma_1" in out
+
+
+def test_cli_sweep_output_and_resume(capsys, example, tmp_path):
+    target = tmp_path / "t.csv"
+    status, out, err = run(capsys, "sweep", str(example), "-T", "0:20:3", "--output", str(target), "--quiet")
+    assert status == 0 and out == "" and "wrote 3 rows" in err
+    status, _, _ = run(capsys, "sweep", str(example), "-T", "0:20:3", "--output", str(target), "--resume", "-q")
+    assert status == 0
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--temperature", "0:10"], "--temperature"),
+    (["--temperature", "-300:10:3"], "--temperature"),
+    (["--temperature", "0:10:3", "--vary", "b1"], "--vary"),
+    (["--temperature", "0:10:3", "--vary", "nosuch=1:2:2"], "--vary"),
+    (["--temperature", "0:10:3", "--vary", "alpha=0.5:2:2"], "alpha"),
+    (["--temperature", "0:10:3", "--workers", "0"], "--workers"),
+    (["--temperature", "0:10:3", "--resume"], "--resume"),
+])
+def test_cli_sweep_mistakes(capsys, example, args, field):
+    status, out, err = run(capsys, "sweep", str(example), *args)
+    assert status == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and field in err and "Traceback" not in err
+
+
+def test_paper_study(tmp_path):
+    """The figures' data against independent computations."""
+    from vedamp.paper import run_paper
+
+    study = run_paper(tmp_path)
+    names = {f.name for f in study.files}
+    for stem in ("fig4_omega1_sum_of_drifts", "fig5_damping_ratios", "fig6_damping_ratios_b1",
+                 "fig7_damping_ratios_alpha", "placement"):
+        for suffix in (".png", ".svg", ".csv"):
+            assert stem + suffix in names
+            assert (tmp_path / (stem + suffix)).stat().st_size > 500
+
+    def table(name):
+        with open(tmp_path / name, newline="") as fh:
+            return list(csv.DictReader(fh))
+
+    # figure 5 at a few points: each (gamma_1) is mode 1 of the exact linearisation's spectrum;
+    # for alpha = 1 the paper's models are checked against a hand-written quadratic problem
+    for row in table("fig5_damping_ratios.csv")[::37]:
+        T, g1 = float(row["temperature"]), float(row["damping_ratio_1"])
+        fig4 = next(r for r in table("fig4_omega1_sum_of_drifts.csv")
+                    if r["model"] == row["model"] and r["temperature"] == row["temperature"])
+        w1 = float(fig4["omega_1"])
+        exact = exact_eigenvalues(paper_model(row["model"]), T).eigenvalues
+        if g1 < 1:
+            s = w1 * (-g1 + 1j * np.sqrt(1 - g1 * g1))
+            assert np.min(np.abs(exact - s)) <= 1e-7 * w1
+        else:  # overdamped: two real roots with product w1^2 and sum -2 g1 w1
+            real = np.sort(exact[np.abs(exact.imag) < 1e-9].real)
+            r = np.roots([1.0, 2 * g1 * w1, w1 * w1])
+            for root in r:
+                assert np.min(np.abs(real - root)) <= 1e-6 * w1
+
+    # the sum of drifts of figure 4 from a hand-written solve of eq. 16
+    row = table("fig4_omega1_sum_of_drifts.csv")[100]
+    model = paper_model(row["model"])
+    w = float(row["omega_1"])
+    D = model.dynamic_stiffness([1j * w], float(row["temperature"]))[0]
+    H = np.linalg.solve(D, -model.structure.mass @ np.ones(5))
+    assert float(row["sum_of_drifts"]) == pytest.approx(np.sum(np.abs(np.diff(H, prepend=0))), rel=1e-10)
+
+    # placement: the paper's conclusion, checked on the exact spectrum: a damper in storey 1
+    # gives the lowest mode the largest damping ratio
+    rows = table("placement.csv")
+    for name in ("V", "K", "KsB"):
+        best = max((r for r in rows if r["model"] == name), key=lambda r: float(r["damping_ratio_1"]))
+        assert best["storey"] == "1"
+        doc = paper_document(name)
+        gammas = []
+        for storey in range(1, 6):
+            doc["dampers"][0]["storeys"] = [storey]
+            spectrum = exact_eigenvalues(parse_model(doc), 12.0).upper()
+            s1 = spectrum[np.argmin(np.abs(np.abs(spectrum) - 6.4))]  # near the first frequency
+            gammas.append(-s1.real / abs(s1))
+        assert int(np.argmax(gammas)) == 0
