@@ -110,37 +110,6 @@ class Branch:
     history: list = field(default_factory=list, repr=False)
 
 
-def _solve(J, rhs):
-    """Batched solve with per-item failure flags instead of an exception.
-
-    ``rhs`` has shape (B, N) or (B, N, k) for k right-hand sides.
-    """
-    ok = np.ones(len(J), dtype=bool)
-    several = rhs.ndim == 3
-    b = rhs if several else rhs[..., None]
-    try:
-        x = np.linalg.solve(J, b)
-    except np.linalg.LinAlgError:
-        x = np.zeros_like(b)
-        for i in range(len(J)):
-            try:
-                x[i] = np.linalg.solve(J[i], b[i])
-            except np.linalg.LinAlgError:
-                ok[i] = False
-    ok &= np.all(np.isfinite(x), axis=(1, 2))
-    return (x if several else x[..., 0]), ok
-
-
-def _bordered(T, col, c):
-    B, n, _ = T.shape
-    J = np.empty((B, n + 1, n + 1), dtype=complex)
-    J[:, :n, :n] = T
-    J[:, :n, n] = col
-    J[:, n, :n] = np.conj(c)
-    J[:, n, n] = 0.0
-    return J
-
-
 def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
     """Newton's method on ``T(s,t) q = 0, c^H q = 1`` for a batch.
 
@@ -164,18 +133,9 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
         if not live.any():
             break
         idx = np.nonzero(live)[0]
-        qi = q[idx]
-        T, r, dTq, Ttq = op.linearised(s[idx], t[idx], p[idx], qi)
-        g = np.einsum("bi,bi->b", np.conj(c[idx]), qi) - 1.0
-        col = dTq if unknown == "s" else Ttq
-        rhs = -np.concatenate([r, g[:, None]], axis=1)
+        x, xt, ok = op.bordered_solve(s[idx], t[idx], p[idx], q[idx], c[idx], unknown, tangent is not None)
         if tangent is not None:
-            tan_rhs = -np.concatenate([Ttq, np.zeros((len(idx), 1))], axis=1)
-            xx, ok = _solve(_bordered(T, col, c[idx]), np.stack([rhs, tan_rhs], axis=2))
-            x = xx[..., 0]
-            tangent[idx[ok]] = xx[ok, :, 1]
-        else:
-            x, ok = _solve(_bordered(T, col, c[idx]), rhs)
+            tangent[idx[ok]] = xt[ok]
         bad[idx[~ok]] = True
         idx, x = idx[ok], x[ok]
         q[idx] += x[:, :-1]
@@ -231,10 +191,7 @@ def _path(op, s, q, t, p, opt, real, allow_switch):
     ok_tan = np.ones(B, dtype=bool)
     if active.any():
         a = np.nonzero(active)[0]
-        T, dT, Tt = op.matrices(s[a], t[a], p[a])
-        J = _bordered(T, np.einsum("bij,bj->bi", dT, q[a]), c[a])
-        rhs = np.concatenate([-np.einsum("bij,bj->bi", Tt, q[a]), np.zeros((len(a), 1))], axis=1)
-        tangent[a], ok_tan[a] = _solve(J, rhs)
+        _, tangent[a], ok_tan[a] = op.bordered_solve(s[a], t[a], p[a], q[a], c[a], "s", tangent=True)
     for _ in range(opt.max_steps):
         if not active.any():
             break

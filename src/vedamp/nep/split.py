@@ -21,7 +21,40 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Term", "SplitOperator", "monomial"]
+__all__ = ["Term", "SplitOperator", "monomial", "batched_solve"]
+
+
+def _is_sparse(A) -> bool:
+    return hasattr(A, "tocsr") and hasattr(A, "nnz")
+
+
+def batched_solve(J, rhs):
+    """Solve a batch of dense systems, flagging singular ones instead of raising.
+
+    Parameters
+    ----------
+    J : ndarray, shape (B, N, N)
+    rhs : ndarray, shape (B, N) or (B, N, k)
+
+    Returns
+    -------
+    x : ndarray, the shape of ``rhs``
+    ok : ndarray of bool, shape (B,)
+    """
+    ok = np.ones(len(J), dtype=bool)
+    several = rhs.ndim == 3
+    b = rhs if several else rhs[..., None]
+    try:
+        x = np.linalg.solve(J, b)
+    except np.linalg.LinAlgError:
+        x = np.zeros_like(b)
+        for i in range(len(J)):
+            try:
+                x[i] = np.linalg.solve(J[i], b[i])
+            except np.linalg.LinAlgError:
+                ok[i] = False
+    ok &= np.all(np.isfinite(x), axis=(1, 2))
+    return (x if several else x[..., 0]), ok
 
 #: ``fn(s, p) -> (f, df/ds)``; ``s`` complex array (B,), ``p`` int array (B,).
 ScalarFunction = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -73,7 +106,10 @@ class SplitOperator:
     Parameters
     ----------
     terms : sequence of Term
-        All matrices must be dense and of one shape ``(N, N)``.
+        Matrices of one shape ``(N, N)``, all dense (numpy) or all sparse
+        (scipy.sparse).  Dense operators evaluate whole batches at once in
+        numpy; sparse ones loop over the points of a batch with sparse LU
+        factorisations, and memory stays proportional to the non-zeros.
     n_problems : int
         Number of problems in the batch (range of the index ``p``).
     real : bool
@@ -93,10 +129,18 @@ class SplitOperator:
                 raise ValueError(f"term {term.name!r} has shape {term.matrix.shape}")
         self.n_problems = int(n_problems)
         self.real = bool(real)
+        self._damping = np.array([t.damping for t in self.terms])
+        self.sparse = any(_is_sparse(t.matrix) for t in self.terms)
+        if self.sparse:
+            import scipy.sparse as sp
+
+            self._sparse = [sp.csr_matrix(t.matrix) for t in self.terms]
+            self._real_matrices = not any(np.iscomplexobj(A.data) for A in self._sparse)
+            self.norms = np.array([sp.linalg.norm(A, "fro") for A in self._sparse])
+            return
         stack = np.array([np.asarray(t.matrix) for t in self.terms])
         self._real_matrices = not np.iscomplexobj(stack)
         self._flat = stack.reshape(len(self.terms), -1)
-        self._damping = np.array([t.damping for t in self.terms])
         self.norms = np.array([np.linalg.norm(np.asarray(t.matrix), "fro") for t in self.terms])
 
     def coefficients(self, s, p):
@@ -112,6 +156,118 @@ class SplitOperator:
     def _weights(self, t):
         t = np.asarray(t, dtype=float)
         return np.where(self._damping[None, :], t[:, None], 1.0)
+
+    def bordered_solve(self, s, t, p, q, c, unknown: str = "s", tangent: bool = False):
+        """One Newton step of the bordered system, and optionally the tangent.
+
+        Solves, for each point of the batch, with ``col = ∂T/∂s q`` (or
+        ``∂T/∂t q`` when ``unknown`` is ``"t"``)::
+
+            [ T(s,t)   col ] x = − [ T q       ]        (Newton)
+            [ c^H      0   ]       [ c^H q − 1 ]
+
+            [ T(s,t)   col ] y = − [ ∂T/∂t q ]           (tangent, if asked)
+            [ c^H      0   ]       [ 0       ]
+
+        Parameters
+        ----------
+        s, t, p : ndarray, shape (B,)
+        q, c : ndarray, shape (B, N)
+            Current eigenvectors and normalisation vectors.
+        unknown : {"s", "t"}
+        tangent : bool
+
+        Returns
+        -------
+        x : ndarray, shape (B, N + 1)
+        y : ndarray, shape (B, N + 1) or None
+        ok : ndarray of bool, shape (B,)
+            False where the matrix was singular or the result not finite.
+        """
+        if self.sparse:
+            return self._bordered_solve_sparse(s, t, p, q, c, unknown, tangent)
+        T, r, dTq, Ttq = self.linearised(s, t, p, q)
+        g = np.einsum("bi,bi->b", np.conj(c), q) - 1.0
+        B, n = len(s), self.size
+        J = np.empty((B, n + 1, n + 1), dtype=complex)
+        J[:, :n, :n] = T
+        J[:, :n, n] = dTq if unknown == "s" else Ttq
+        J[:, n, :n] = np.conj(c)
+        J[:, n, n] = 0.0
+        rhs = -np.concatenate([r, g[:, None]], axis=1)
+        if tangent:
+            rhs = np.stack([rhs, -np.concatenate([Ttq, np.zeros((B, 1))], axis=1)], axis=2)
+        x, ok = batched_solve(J, rhs)
+        return (x[..., 0], x[..., 1], ok) if tangent else (x, None, ok)
+
+    def _sparse_parts(self, s, t, p, q):
+        """Sparse ``T`` and the products ``T q, ∂T/∂s q, ∂T/∂t q`` at one point."""
+        f, df = self.coefficients(np.array([s]), np.array([p]))
+        f, df = f[0], df[0]
+        w = np.where(self._damping, t, 1.0)
+        T = None
+        Tq = np.zeros(self.size, dtype=complex)
+        dTq = np.zeros_like(Tq)
+        Ttq = np.zeros_like(Tq)
+        for k, A in enumerate(self._sparse):
+            Aq = A @ q
+            T = w[k] * f[k] * A if T is None else T + w[k] * f[k] * A
+            Tq += w[k] * f[k] * Aq
+            dTq += w[k] * df[k] * Aq
+            if self._damping[k]:
+                Ttq += f[k] * Aq
+        return T, Tq, dTq, Ttq
+
+    def _bordered_solve_sparse(self, s, t, p, q, c, unknown, tangent):
+        import scipy.sparse as sp
+        import scipy.sparse.linalg as spla
+
+        B, n = len(s), self.size
+        x = np.zeros((B, n + 1), dtype=complex)
+        y = np.zeros((B, n + 1), dtype=complex) if tangent else None
+        ok = np.ones(B, dtype=bool)
+        for b in range(B):
+            T, Tq, dTq, Ttq = self._sparse_parts(s[b], t[b], p[b], q[b])
+            col = dTq if unknown == "s" else Ttq
+            J = sp.bmat([[T, sp.csr_matrix(col[:, None])], [sp.csr_matrix(np.conj(c[b])[None, :]), None]],
+                        format="csc")
+            rhs = -np.concatenate([Tq, [np.vdot(c[b], q[b]) - 1.0]])
+            try:
+                lu = spla.splu(J.astype(complex))
+                x[b] = lu.solve(rhs)
+                if tangent:
+                    y[b] = lu.solve(-np.concatenate([Ttq, [0.0]]))
+            except RuntimeError:  # exactly singular
+                ok[b] = False
+                continue
+            ok[b] = np.all(np.isfinite(x[b])) and (not tangent or np.all(np.isfinite(y[b])))
+        return x, y, ok
+
+    def solve(self, s, p, rhs):
+        """``T(s)⁻¹ rhs`` at ``t = 1`` for a batch of points (dense or sparse).
+
+        Parameters
+        ----------
+        s, p : ndarray, shape (B,)
+        rhs : ndarray, shape (N, k)
+            The same right-hand sides at every point.
+
+        Returns
+        -------
+        ndarray, shape (B, N, k)
+        """
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        p = np.broadcast_to(np.asarray(p, dtype=int), s.shape)
+        if not self.sparse:
+            T, _, _ = self.matrices(s, np.ones(len(s)), p, "T")
+            return np.linalg.solve(T, np.broadcast_to(rhs, (len(s), *rhs.shape)))
+        import scipy.sparse.linalg as spla
+
+        out = np.zeros((len(s), *rhs.shape), dtype=complex)
+        for b in range(len(s)):
+            T, _, _, _ = self._sparse_parts(s[b], 1.0, p[b], np.zeros(self.size, dtype=complex))
+            out[b] = spla.splu(T.tocsc().astype(complex)).solve(np.asarray(rhs, dtype=complex))
+        return out
 
     def matrices(self, s, t, p, which: str = "T dT Tt"):
         """``T``, ``∂T/∂s`` and ``∂T/∂t`` at a batch of points.
@@ -131,6 +287,8 @@ class SplitOperator:
             Those named in ``which`` (a subset of ``"T dT Tt"``, in that
             order); the others are None.
         """
+        if self.sparse:
+            raise TypeError("matrices() is for dense operators; use bordered_solve() or solve()")
         f, df = self.coefficients(s, p)
         w = self._weights(t)
         n, B = self.size, len(f)
@@ -199,6 +357,9 @@ class SplitOperator:
         t = np.ones(s.shape) if t is None else np.asarray(t, dtype=float)
         f, _ = self.coefficients(s, p)
         w = self._weights(t)
+        if self.sparse:
+            r = np.array([np.linalg.norm(self._sparse_parts(s[b], t[b], p[b], v[b])[1]) for b in range(len(s))])
+            return r / ((np.abs(w * f) @ self.norms) * np.linalg.norm(v, axis=1))
         T = self._combine(w * f).reshape(len(s), self.size, self.size)
         r = np.linalg.norm(np.einsum("bij,bj->bi", T, v), axis=1)
         scale = (np.abs(w * f) @ self.norms) * np.linalg.norm(v, axis=1)
