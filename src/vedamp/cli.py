@@ -218,7 +218,10 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         if executor is not None:
             executor.shutdown(cancel_futures=True)
     if plot_path is not None:
-        result.plot(plot_path)
+        from pathlib import Path
+
+        result.plot(plot_path, title=f"vedamp sweep of {Path(model).name} (first two modes; "
+                                     f"γ > 1: overdamped pair)")
     if output is not None:
         click.echo(f"wrote {len(result)} rows to {output}", err=True)
         return

@@ -182,11 +182,11 @@ class SweepResult:
             lines.append(f"… {len(self.data) - max_rows} more rows (use --format csv)")
         return "\n".join(lines)
 
-    def plot(self, path=None, x=None):
+    def plot(self, path=None, x=None, title=None):
         """Plot ω₁, S_m, γ₁ and γ₂ against ``x``; see :func:`vedamp.plotting.plot_sweep`."""
         from .plotting import plot_sweep
 
-        return plot_sweep(self, path=path, x=x)
+        return plot_sweep(self, path=path, x=x, title=title)
 
     @classmethod
     def from_csv(cls, path, parameters=None) -> "SweepResult":
