@@ -18,16 +18,18 @@ All branches of a batch advance together in vectorised numpy arithmetic, each
 with its own ``t`` and step.
 
 When a branch of a *real* problem (integer powers of ``s`` only) reaches the
-real axis, its conjugate pair has met there and split into two real roots; the
-branch is then continued along the real axis, parametrised by ``s``, with
-``t(s)`` from Newton's method on ``(q, t)``, until ``t = 1`` on each side of
-the meeting point.  For fractional powers the negative real axis is the
-branch cut of ``s^α``; a branch that runs into it is reported as such.
+real axis, its conjugate pair meets there and splits into two real roots.  On
+the real axis the problem is real and ``t(s)``, the homotopy parameter at
+which a real ``s`` is an eigenvalue (Newton's method on ``(q, t)`` at fixed
+``s``), has a minimum at the meeting point; the two real branches leave it on
+either side and are continued in ``t`` to 1 like any other branch, in real
+arithmetic.  For fractional powers the negative real axis is the branch cut
+of ``s^α``; a branch that runs into it is reported as such.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -58,8 +60,8 @@ class ContinuationOptions:
     max_steps : int
         Predictor–corrector steps allowed per branch.
     axis_ratio : float
-        A branch whose step has collapsed while ``|Im s| / |s|`` is below
-        this has reached the real axis.
+        A rejected step of a branch with ``|Im s| / |s|`` below this (and
+        ``Re s < 0``) means the branch has reached the real axis.
     """
 
     initial_step: float = 0.3
@@ -72,7 +74,7 @@ class ContinuationOptions:
     axis_ratio: float = 0.05
 
 
-@dataclass
+@dataclass(frozen=True)
 class Branch:
     """The end of one continuation branch.
 
@@ -107,7 +109,6 @@ class Branch:
     real_roots: tuple = ()
     real_vectors: tuple = ()
     message: str = ""
-    history: list = field(default_factory=list, repr=False)
 
 
 def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
