@@ -15,10 +15,11 @@ The pieces, in the order data flows through them:
 
 from .errors import ConvergenceError, InputError, VedampError
 from .modal import ModalResult, Mode, modes, modes_at
-from .model import DamperGroup, Model
+from .model import DamperGroup, Layer, Model
 from .modelfile import example_text, load_model, parse_model
 from .response import FrequencyResponse, frequency_response, sum_of_drifts
-from .rheology import KpB, KsB, V, VpB, VsB, Dashpot, Inerter, Parallel, Series, Spring, Springpot, make_model
+from .rheology import FM, FZ, KpB, KsB, V, VpB, VsB, Dashpot, Inerter, Parallel, Series, Spring, Springpot, make_model
+from .rheology import parse_network
 from .rheology import K as Kelvin
 from .structure import Structure, shear_frame
 from .temperature import WLF, Material
@@ -28,11 +29,11 @@ __version__ = "0.1.0"
 __all__ = [
     "ConvergenceError", "InputError", "VedampError",
     "ModalResult", "Mode", "modes", "modes_at",
-    "DamperGroup", "Model",
+    "DamperGroup", "Layer", "Model",
     "example_text", "load_model", "parse_model",
     "FrequencyResponse", "frequency_response", "sum_of_drifts",
     "V", "Kelvin", "VpB", "KpB", "VsB", "KsB", "Dashpot", "Inerter", "Parallel", "Series", "Spring",
-    "Springpot", "make_model",
+    "Springpot", "make_model", "FZ", "FM", "parse_network",
     "Structure", "shear_frame",
     "WLF", "Material",
 ]

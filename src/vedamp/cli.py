@@ -87,10 +87,35 @@ def cli():
 @click.argument("model", metavar="MODEL")
 @click.option("--temperature", "-T", type=float, default=None, help="Temperature in °C (default: the model's).")
 @click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
-def modes(model, temperature, fmt):
-    """Natural frequencies, damping ratios and sum of drifts of MODEL (a TOML file)."""
+@click.option("--all", "every", is_flag=True,
+              help="Every eigenvalue with Im s >= 0 in the region: structural modes, damper modes and "
+                   "overdamped real roots (contour integrals, each certified by its residual).")
+@click.option("--region", default=None, metavar="RE0:RE1,IM0:IM1",
+              help="With --all: a rectangle of the s-plane in 1/s (default: one holding every finite "
+                   "eigenvalue; for fractional orders it must stay above the negative real axis).")
+def modes(model, temperature, fmt, every, region):
+    """Natural frequencies, damping ratios and sum of drifts of MODEL (a TOML file).
+
+    With --all: every eigenvalue in a region, each classified as structural,
+    damper or overdamped (a real root).
+    """
     from .modal import modes as solve
 
+    if region is not None and not every:
+        raise InputError("--region", "needs --all")
+    if every:
+        from .spectrum import parse_region, spectrum
+
+        rect = None if region is None else parse_region(region, "--region")
+        m = _load(model)
+        try:
+            result = spectrum(m, _check_temperature(temperature, m), rect)
+        except InputError as err:
+            if err.field != "region":
+                raise
+            raise InputError("--region", err.message) from None
+        click.echo(result.to_json(indent=2) if fmt == "json" else result.table())
+        return
     m = _load(model)
     result = solve(m, _check_temperature(temperature, m))
     if fmt == "json":
@@ -135,11 +160,22 @@ def frf(model, temperature, omega, fmt):
 
 
 @cli.command()
-def example():
-    """Print the paper's model file, to start from."""
-    from .modelfile import example_text
+@click.option("--name", default="paper", show_default=True, metavar="NAME",
+              help="Example: paper, sandwich_beam_168 or sandwich_beam_840 (NLEVP, with matrix files).")
+@click.option("--output", "-o", type=click.Path(file_okay=False), default=None,
+              help="Write the model file and its data files into this folder instead of printing.")
+def example(name, output):
+    """Print the paper's model file (or another example), to start from."""
+    from .modelfile import EXAMPLES, example_text, write_example
 
-    click.echo(example_text(), nl=False)
+    if name not in EXAMPLES:
+        raise InputError("--name", f"unknown example {name!r}; expected one of {', '.join(EXAMPLES)}")
+    if output is not None:
+        click.echo(str(write_example(name, output)))
+    elif EXAMPLES[name][1]:
+        raise InputError("--output", f"example {name} has matrix files: give --output DIR to write them")
+    else:
+        click.echo(example_text(name), nl=False)
 
 
 @cli.command()

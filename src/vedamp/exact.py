@@ -9,7 +9,17 @@ matrix polynomial::
     [ −N_g(z) E_gᵀ                                     D_g(z) I ] [y] = 0
 
 whose companion linearisation (:mod:`vedamp.nep.linearization`) gives all its
-eigenvalues at once.  The eigenvalues of the principal sheet are the roots
+eigenvalues at once.
+
+A viscoelastic layer ``B_l(z) A_l`` whose network has no poles (``D_l = 1``)
+adds ``N_l(z) A_l`` to the polynomial.  One with poles cannot be multiplied
+through by ``D_l(z)`` without adding ``D_l``'s roots as spurious eigenvalues
+(of multiplicity ``n − rank A_l``), so it gets internal degrees of freedom like
+a damper group, one per nonzero eigenvalue of ``A_l``: with
+``A_l = U S Uᵀ`` (``U = V |Λ|^½`` from its eigenvalues ``Λ``,
+``S = sign Λ``) and ``y = B_l S Uᵀ q`` the rows are ``[ … U ; −N_l S Uᵀ  D_l I ]``,
+whose determinant is ``D_l^r det(D(s))`` with no new roots (``r = rank A_l``).
+Layers are densified (this is a check for small models).  The eigenvalues of the principal sheet are the roots
 with ``|arg z| < π/q`` (all roots when ``q = 1``), mapped back by ``s = z^q``.
 This is independent of the continuation solver and serves to check it.
 """
@@ -20,7 +30,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
 from .nep.linearization import polynomial_eigenvalues
+from .structure import as_dense
 
 __all__ = ["ExactSpectrum", "exact_eigenvalues"]
 
@@ -58,7 +70,7 @@ def _strip_common_power(num, den):
 
 def _common_q(model, max_denominator=24):
     q = 1
-    for group in model.dampers:
+    for group in model.dampers + model.layers:
         d = group.network.common_denominator(max_denominator)
         q = q * d // math.gcd(q, d)
     return q
@@ -85,44 +97,64 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
     q = _common_q(model) if q is None else int(q)
     n = model.n
     shifts = model.shift_factors(None if T is None else [T])[:, 0]
+    G = len(model.dampers)
     polys = []
-    for group, a in zip(model.dampers, shifts):
-        num, den = group.network.shifted(a).polynomial(q)
-        if group.network.has_poles:
-            num, den = _strip_common_power(np.asarray(num, float), np.asarray(den, float))
+    for item, a in zip(model.dampers + model.layers, shifts):
+        num, den = item.network.shifted(a).polynomial(q)
+        num, den = np.asarray(num, float), np.asarray(den, float)
+        if item.network.has_poles:
+            num, den = _strip_common_power(num, den)
         polys.append((num, den))
-    series = [g for g, grp in enumerate(model.dampers) if grp.network.has_poles]
-    N = n + sum(len(model.dampers[g].placements) for g in series)
+    # internal variables: one per damper of a series group, one per nonzero
+    # eigenvalue of the matrix of a layer with poles
+    blocks = []  # (index into polys, U (n x r), S U^T (r x n))
+    for g, group in enumerate(model.dampers):
+        if group.network.has_poles:
+            E = group.location(n)
+            blocks.append((g, E, E.T))
+    for l, layer in enumerate(model.layers):
+        if layer.network.has_poles:
+            lam, V = np.linalg.eigh(as_dense(layer.matrix))
+            keep = np.abs(lam) > 1e-12 * max(np.max(np.abs(lam)), 1e-300)
+            U = V[:, keep] * np.sqrt(np.abs(lam[keep]))
+            blocks.append((G + l, U, np.sign(lam[keep])[:, None] * U.T))
+    N = n + sum(U.shape[1] for _, U, _ in blocks)
     degree = max([2 * q] + [max(len(nm), len(dn)) - 1 for nm, dn in polys])
     A = [np.zeros((N, N)) for _ in range(degree + 1)]
     st = model.structure
-    A[2 * q][:n, :n] += st.mass
-    A[0][:n, :n] += st.stiffness
+    A[2 * q][:n, :n] += as_dense(st.mass)
+    A[0][:n, :n] += as_dense(st.stiffness)
     if st.damping is not None:
-        A[q][:n, :n] += st.damping
+        A[q][:n, :n] += as_dense(st.damping)
     # balance: z = rho * zeta with rho = omega_ref^(1/q); internal rows and
     # variables scaled by the size of N and D at s = i omega_ref
     omega_ref = float(model.undamped_modes()[0][0])
     rho = omega_ref ** (1.0 / q)
     zref = np.exp(1j * math.pi / (2 * q)) * rho
     row = n
-    for g, group in enumerate(model.dampers):
-        E = group.location(n)
-        num, den = polys[g]
-        if g in series:
-            m = E.shape[1]
-            n_ref = abs(np.polyval(num[::-1], zref)) or 1.0
-            d_ref = abs(np.polyval(den[::-1], zref)) or 1.0
-            A[0][:n, row:row + m] += (n_ref / d_ref) * E
-            for k, c in enumerate(num):
-                A[k][row:row + m, :n] -= (c / n_ref) * E.T
-            for k, c in enumerate(den):
-                A[k][row:row + m, row:row + m] += (c / d_ref) * np.eye(m)
-            row += m
-        else:
+    with_block = {k for k, _, _ in blocks}
+    for k, U, SUt in blocks:
+        num, den = polys[k]
+        m = U.shape[1]
+        n_ref = abs(np.polyval(num[::-1], zref)) or 1.0
+        d_ref = abs(np.polyval(den[::-1], zref)) or 1.0
+        A[0][:n, row:row + m] += (n_ref / d_ref) * U
+        for j, c in enumerate(num):
+            A[j][row:row + m, :n] -= (c / n_ref) * SUt
+        for j, c in enumerate(den):
+            A[j][row:row + m, row:row + m] += (c / d_ref) * np.eye(m)
+        row += m
+    for k, item in enumerate(model.dampers + model.layers):
+        if k in with_block:
+            continue
+        if k < G:
+            E = item.location(n)
             L = E @ E.T
-            for k, c in enumerate(num / den[0]):  # parallel networks have D = 1
-                A[k][:n, :n] += c * L
+        else:
+            L = as_dense(item.matrix)
+        num, den = polys[k]
+        for j, c in enumerate(num / den[0]):  # networks without poles have D = 1
+            A[j][:n, :n] += c * L
     zeta, V = polynomial_eigenvalues([a * rho**k for k, a in enumerate(A)], vectors=True)
     z = rho * zeta
     scale = max(np.max(np.abs(z)), 1.0) if len(z) else 1.0

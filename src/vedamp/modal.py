@@ -183,21 +183,26 @@ def reduced_residuals(model, s, Q, temperature):
     Returns
     -------
     ndarray, shape (B,)
-        ``‖D(s)q‖ / ((|s|²‖M‖ + |s|‖C‖ + ‖K‖ + Σ_g |B_g(s)| ‖E_g E_gᵀ‖) ‖q‖)``.
+        ``‖D(s)q‖ / ((|s|²‖M‖ + |s|‖C‖ + ‖K‖ + Σ_g |B_g(s)| ‖E_g E_gᵀ‖ + Σ_l |B_l(s)| ‖A_l‖) ‖q‖)``
+        (Frobenius norms; ``l`` runs over the layers).
     """
+    from .structure import matrix_norm
+
     st = model.structure
     s = np.asarray(s, dtype=complex)
     D = model.dynamic_stiffness(s, temperature)
-    scale = np.abs(s) ** 2 * np.linalg.norm(st.mass) + np.linalg.norm(st.stiffness)
+    scale = np.abs(s) ** 2 * matrix_norm(st.mass) + matrix_norm(st.stiffness)
     if st.damping is not None:
-        scale = scale + np.abs(s) * np.linalg.norm(st.damping)
+        scale = scale + np.abs(s) * matrix_norm(st.damping)
     if temperature is None:
-        shifts = np.ones((len(model.dampers), len(s)))
+        shifts = np.ones((len(model.dampers) + len(model.layers), len(s)))
     else:
         shifts = model.shift_factors(np.broadcast_to(np.asarray(temperature, dtype=float), s.shape))
     for group, a in zip(model.dampers, shifts):
         E = group.location(model.n)
         scale = scale + np.abs(group.network(s, a)) * np.linalg.norm(E @ E.T)
+    for layer, a in zip(model.layers, shifts[len(model.dampers):]):
+        scale = scale + np.abs(layer.network(s, a)) * matrix_norm(layer.matrix)
     r = np.linalg.norm(np.einsum("bij,bj->bi", D, Q), axis=1)
     return r / (scale * np.linalg.norm(Q, axis=1))
 

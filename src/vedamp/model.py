@@ -17,6 +17,12 @@ giving a pole-free operator of size ``n + m``::
 (rows of the second block scaled to order one).  Its eigenvalues are those of
 ``D(s)`` and, in addition, the damper's own modes; at homotopy parameter 0 its
 structural eigenvectors are ``(φ_j, 0)``.
+
+A viscoelastic *layer* (:class:`Layer`) adds ``B_l(s; T) A_l`` to ``D(s)``
+with a given matrix ``A_l`` (the stiffness pattern of a distributed VE
+material, dense or sparse) and any network ``B_l``.  ``A_l`` is not rank one,
+so a layer gets no internal degrees of freedom: its term is ``B_l(s) A_l``
+itself, ``N_l/D_l`` evaluated directly.
 """
 
 from __future__ import annotations
@@ -28,10 +34,10 @@ import numpy as np
 from .errors import InputError
 from .nep.split import SplitOperator, Term, monomial
 from .rheology import Network
-from .structure import Structure, location_vector
+from .structure import Structure, as_dense, check_matrix, location_vector
 from .temperature import Material
 
-__all__ = ["DamperGroup", "Model", "ModelOperator"]
+__all__ = ["DamperGroup", "Layer", "Model", "ModelOperator"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,6 +84,52 @@ class DamperGroup:
         return self.material.shift_factor(temperature)
 
 
+@dataclass(frozen=True, eq=False)
+class Layer:
+    """A distributed viscoelastic material: the term ``B(s; T) A`` of ``D(s)``.
+
+    Parameters
+    ----------
+    network : Network
+        The material law ``B(s)`` at the reference temperature (for instance
+        :func:`~vedamp.rheology.FZ` with a shear modulus in Pa).
+    matrix : ndarray or scipy.sparse matrix, shape (n, n)
+        The constant matrix ``A`` it multiplies (a stiffness pattern, so that
+        ``B(s) A`` is in N/m); symmetric.  Kept sparse if given sparse.
+    material : Material, optional
+        For the temperature shift (as for damper groups); none means no
+        temperature dependence.
+    label : str
+        Name shown in messages.
+
+    Notes
+    -----
+    The layer's term is evaluated as ``B = N/D`` directly (no internal
+    degrees of freedom), so the poles of ``B`` (zeros of ``D``) must lie off
+    the principal sheet of ``s^α`` or far from the eigenvalues sought.  A
+    fractional Zener or Maxwell law with α < 1 has none on the principal
+    sheet (they sit at ``|arg s| = π/α > π``); with α = 1 its pole is real
+    and negative (``s = −1/τ``); a network with an inerter in series has
+    poles near the structural frequencies and belongs in a damper group.
+    """
+
+    network: Network
+    matrix: object
+    material: Material | None = None
+    label: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.network, Network):
+            raise TypeError(f"a layer's network must be a Network, got {self.network!r}")
+        object.__setattr__(self, "matrix", check_matrix("layers.matrix", self.matrix))
+
+    def shift_factor(self, temperature):
+        """Shift factor ``a_T`` of the layer's material (1 without one, or at ``None``)."""
+        if self.material is None or temperature is None:
+            return np.ones(np.shape(temperature)) if temperature is not None else 1.0
+        return self.material.shift_factor(temperature)
+
+
 @dataclass(frozen=True)
 class ModelOperator:
     """The eigenproblem of a model at a batch of temperatures.
@@ -101,7 +153,7 @@ class ModelOperator:
 
 @dataclass(frozen=True, eq=False)
 class Model:
-    """A structure, its damper groups, and a default analysis temperature.
+    """A structure, its damper groups and layers, and a default analysis temperature.
 
     Parameters
     ----------
@@ -113,19 +165,30 @@ class Model:
     document : dict, optional
         The model-file document it was read from (kept so that studies can
         vary any of its fields by name); None for models built in code.
+    layers : sequence of Layer
+        Viscoelastic layers, terms ``B_l(s) A_l`` of ``D(s)``.
     """
 
     structure: Structure
     dampers: tuple = ()
     temperature: float | None = None
     document: dict | None = field(default=None, repr=False, compare=False)
+    layers: tuple = ()
     _undamped: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "dampers", tuple(self.dampers))
+        object.__setattr__(self, "layers", tuple(self.layers))
         for g, group in enumerate(self.dampers):
             for pl in group.placements:
                 location_vector(self.n, pl, field=f"dampers[{g + 1}].between")
+        for l, layer in enumerate(self.layers):
+            if not isinstance(layer, Layer):
+                raise TypeError(f"layers[{l + 1}] must be a Layer, got {layer!r}")
+            shape = layer.matrix.shape
+            if shape != (self.n, self.n):
+                raise InputError(f"layers[{l + 1}].matrix",
+                                 f"must be {self.n}x{self.n} like the mass matrix, got {shape[0]}x{shape[1]}")
 
     @property
     def n(self) -> int:
@@ -146,20 +209,24 @@ class Model:
         if not self._undamped:
             # K φ = ω² M φ through the Cholesky factor M = L Lᵀ (numpy only: scipy
             # stays off the command line's import path)
-            L = np.linalg.cholesky(self.structure.mass)
+            L = np.linalg.cholesky(as_dense(self.structure.mass))
             Linv = np.linalg.inv(L)
-            lam, y = np.linalg.eigh(Linv @ self.structure.stiffness @ Linv.T)
+            lam, y = np.linalg.eigh(Linv @ as_dense(self.structure.stiffness) @ Linv.T)
             self._undamped.append((np.sqrt(lam), Linv.T @ y))
         return self._undamped[0]
 
     # -- transfer functions ----------------------------------------------------
     def shift_factors(self, temperatures) -> np.ndarray:
-        """Shift factors ``a_T``, shape (groups, temperatures)."""
+        """Shift factors ``a_T``, shape (groups + layers, temperatures).
+
+        Rows: the damper groups in order, then the layers.
+        """
         temps = np.atleast_1d(np.asarray(temperatures, dtype=float)) if temperatures is not None else None
-        if not self.dampers:
+        owners = self.dampers + self.layers
+        if not owners:
             return np.ones((0, 1 if temps is None else len(temps)))
         rows = []
-        for g, group in enumerate(self.dampers):
+        for group in owners:
             if temps is None or group.material is None:
                 rows.append(np.ones(1 if temps is None else len(temps)))
             else:
@@ -167,10 +234,13 @@ class Model:
                     rows.append(np.atleast_1d(group.material.shift_factor(temps)))
                 except InputError as err:
                     raise InputError("temperature", f"{err.message} (material {group.material.name!r})") from None
-        return np.array(rows).reshape(len(self.dampers), -1)
+        return np.array(rows).reshape(len(owners), -1)
 
     def dynamic_stiffness(self, s, temperature=None) -> np.ndarray:
-        """``D(s)`` of eq. 13 at points ``s`` (reduced: no internal DOFs).
+        """``D(s)`` of eq. 13 at points ``s`` (reduced: no internal DOFs), layers included.
+
+        ``s²M + sC + K + Σ_g B_g(s) E_g E_gᵀ + Σ_l B_l(s) A_l``, dense (sparse
+        matrices are densified with :func:`~vedamp.structure.as_dense`).
 
         Parameters
         ----------
@@ -186,16 +256,18 @@ class Model:
         T = self.resolve_temperature(temperature)
         s = np.atleast_1d(np.asarray(s, dtype=complex))
         st = self.structure
-        D = (s**2)[:, None, None] * st.mass + st.stiffness[None, :, :]
+        D = (s**2)[:, None, None] * as_dense(st.mass) + as_dense(st.stiffness)[None, :, :]
         if st.damping is not None:
-            D = D + s[:, None, None] * st.damping
+            D = D + s[:, None, None] * as_dense(st.damping)
         if T is None:
-            shifts = np.ones((len(self.dampers), 1))
+            shifts = np.ones((len(self.dampers) + len(self.layers), 1))
         else:
             shifts = self.shift_factors(np.broadcast_to(np.asarray(T, dtype=float), s.shape))
         for group, a in zip(self.dampers, shifts):
             E = group.location(self.n)
             D = D + group.network(s, a)[:, None, None] * (E @ E.T)
+        for layer, a in zip(self.layers, shifts[len(self.dampers):]):
+            D = D + layer.network(s, a)[:, None, None] * as_dense(layer.matrix)
         return D
 
     # -- eigenproblem ------------------------------------------------------------
@@ -207,6 +279,14 @@ class Model:
         temperatures : float or sequence of float, optional
             °C; problem ``p`` of the operator is ``temperatures[p]``.  The
             model's default temperature if omitted.
+
+        Notes
+        -----
+        Terms: mass, stiffness (with the couplings of the internal DOFs),
+        the series groups' numerator and denominator terms, inherent
+        damping, the other groups' ``B_g(s) E_g E_gᵀ`` and each layer's
+        ``B_l(s) A_l``; all but mass and stiffness are switched on by the
+        homotopy.  The matrices are dense (:func:`~vedamp.structure.as_dense`).
         """
         if temperatures is None:
             temperatures = self.temperature
@@ -225,8 +305,8 @@ class Model:
             return out
 
         omega_ref = float(self.undamped_modes()[0][0])
-        terms = [Term(pad(st.mass), monomial(2), False, "mass")]
-        stiff = pad(st.stiffness)
+        terms = [Term(pad(as_dense(st.mass)), monomial(2), False, "mass")]
+        stiff = pad(as_dense(st.stiffness))
         internal = []
         row = n
         for g in series:
@@ -250,15 +330,40 @@ class Model:
             row += m
         terms.insert(1, Term(stiff, monomial(0), False, "stiffness"))
         if st.damping is not None:
-            terms.append(Term(pad(st.damping), monomial(1), True, "damping"))
+            terms.append(Term(pad(as_dense(st.damping)), monomial(1), True, "damping"))
         for g, group in enumerate(self.dampers):
             if g in sizes:
                 continue
             E = group.location(n)
             terms.append(Term(pad(E @ E.T), _network_part(group.network, shifts[g], "N", 1.0), True,
                               f"dampers[{g + 1}]"))
-        real = all(grp.network.is_real for grp in self.dampers)
+        G = len(self.dampers)
+        for l, layer in enumerate(self.layers):
+            terms.append(Term(pad(as_dense(layer.matrix)), _layer_function(layer.network, shifts[G + l]), True,
+                              f"layers[{l + 1}]"))
+        real = all(item.network.is_real for item in self.dampers + self.layers)
         return ModelOperator(SplitOperator(terms, n_problems=P, real=real), n, tuple(internal))
+
+
+def _layer_function(network: Network, shifts: np.ndarray, scale: float = 1.0):
+    """Scalar function ``scale * B(s) = scale * N(s)/D(s)`` of a layer and its derivative, per problem.
+
+    Evaluated directly: at a pole of ``B`` (a zero of ``D``) it is infinite,
+    see :class:`Layer`.
+    """
+    shifts = np.asarray(shifts, dtype=float)
+    if not network.has_poles:
+        def fn(s, p):
+            n, dn = network.numerator(s, shifts[p])
+            return scale * n, scale * dn
+        return fn
+
+    def fn(s, p):
+        parts = network.parts(s, shifts[p])
+        b = parts.N / parts.D
+        return scale * b, scale * (parts.dN - b * parts.dD) / parts.D
+
+    return fn
 
 
 def _network_part(network: Network, shifts: np.ndarray, which: str, scale: float):

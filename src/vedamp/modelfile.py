@@ -3,6 +3,15 @@
 Every key is checked: an unknown or misspelled key, a value of the wrong type,
 NaN or infinity, a storey out of range or a material that is not defined is an
 :class:`~vedamp.errors.InputError` naming the field (``dampers[2].alpha``).
+
+Matrices (``structure.mass``, ``stiffness``, ``damping``, ``layers[i].matrix``)
+are nested arrays, or a file name relative to the model file (``"M.mtx"``;
+Matrix Market, NumPy ``.npy``/``.npz`` or MATLAB ``.mat``, see
+:mod:`vedamp.matrixio`), or ``{ file = "beam.mat", name = "M" }`` for a file
+holding several.  Files given sparse stay sparse.  Damper groups and layers
+take a named model (``model = "FZ"`` and its parameters) or any network as
+text (``network = "series(spring(1e5), springpot(2e4, 0.5))"``,
+:func:`vedamp.rheology.parse_network`).
 """
 
 from __future__ import annotations
@@ -16,28 +25,93 @@ from importlib import resources
 from pathlib import Path
 
 from .errors import InputError
-from .model import DamperGroup, Model
-from .rheology import MODELS, make_model
-from .structure import Structure, shear_frame
+from .model import DamperGroup, Layer, Model
+from .rheology import NAMED_MODELS, make_model, parse_network
+from .structure import Structure, check_definite, shear_frame
 from .temperature import WLF, Material
 
-__all__ = ["load_model", "parse_model", "example_text", "EXAMPLE_NAME"]
+__all__ = ["load_model", "parse_model", "example_text", "EXAMPLE_NAME", "EXAMPLES", "example_files",
+           "write_example"]
 
 EXAMPLE_NAME = "paper.toml"
 
-_TOP = {"structure", "materials", "dampers", "analysis"}
+#: Packaged example models: name -> (model file, data files), paths relative to
+#: the package's ``data`` folder.
+EXAMPLES = {
+    "paper": ("paper.toml", ()),
+    **{f"sandwich_beam_{N}": (f"sandwich_beam_{N}.toml",
+                              (*(f"sandwich_beam/sandwich_beam_{N}_{m}.mtx" for m in ("M", "Ke", "Kv")),
+                               "sandwich_beam/README.md", "sandwich_beam/LICENSE-NLEVP-BSD2.txt"))
+       for N in (168, 840)},
+}
+
+_PARAMETERS = sorted({p for params in NAMED_MODELS.values() for p in params})
+_TOP = {"structure", "materials", "dampers", "layers", "analysis"}
 _SHEAR = {"type", "masses", "stiffnesses", "rayleigh"}
 _MATRICES = {"type", "mass", "stiffness", "damping"}
+_MATRIX_FILE = {"file", "name"}
 _MATERIAL = {"reference_temperature", "wlf"}
 _WLF = {"C1", "C2"}
-_DAMPER = {"model", "k0", "c0", "alpha", "b1", "material", "storeys", "between"}
+_DAMPER = {"model", "network", *_PARAMETERS, "material", "storeys", "between"}
+_LAYER = {"model", "network", *_PARAMETERS, "material", "matrix"}
 _ANALYSIS = {"temperature"}
 _MAX_LOG10 = math.log10(sys.float_info.max)  # a larger log10 a_T overflows
 
 
-def example_text() -> str:
-    """The paper's model file shipped with vedamp (what ``vedamp example`` prints)."""
-    return resources.files("vedamp").joinpath("data", EXAMPLE_NAME).read_text(encoding="utf-8")
+def example_text(name: str = "paper") -> str:
+    """A packaged model file; by default the paper's (what ``vedamp example`` prints).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`EXAMPLES`.  The sandwich-beam files refer to their
+        matrices by relative paths: use :func:`write_example` to get a copy
+        that runs, or :func:`example_files` for the packaged paths.
+    """
+    return example_files(name)[0].read_text(encoding="utf-8")
+
+
+def example_files(name: str = "paper"):
+    """The packaged files of an example: the model file first, then its data files.
+
+    Returns
+    -------
+    list of importlib.resources.abc.Traversable
+        Inside the installed package (``vedamp/data``); a model file can be
+        loaded in place with ``load_model(str(files[0]))`` when the package is
+        installed as a directory (the usual case).
+    """
+    if name not in EXAMPLES:
+        raise InputError("--name", f"unknown example {name!r}; expected one of {', '.join(EXAMPLES)}")
+    model, data = EXAMPLES[name]
+    root = resources.files("vedamp").joinpath("data")
+    out = [root.joinpath(model)]
+    for rel in data:
+        node = root
+        for part in rel.split("/"):
+            node = node.joinpath(part)
+        out.append(node)
+    return out
+
+
+def write_example(name: str, directory) -> Path:
+    """Copy an example's model file and data files into ``directory``.
+
+    The data files keep their paths relative to the model file, so the copy
+    loads as it is.  Returns the path of the written model file.
+    """
+    directory = Path(directory)
+    model, data = EXAMPLES.get(name, (None, ()))
+    files = example_files(name)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        for rel, src in zip((model, *data), files):
+            dest = directory.joinpath(*rel.split("/"))
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            dest.write_bytes(src.read_bytes())
+    except OSError as err:
+        raise InputError("--output", f"cannot write to {directory} ({err.__class__.__name__})") from None
+    return directory / model
 
 
 def _check_keys(table: dict, allowed: set, where: str):
@@ -79,7 +153,64 @@ def _matrix(value, where):
     return rows
 
 
-def _structure(table) -> Structure:
+def _file_path(value, where, base_dir):
+    if not value.strip():
+        raise InputError(where, "file name is empty")
+    path = Path(value).expanduser()
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    return path
+
+
+def _matrix_value(value, where, base_dir):
+    """A matrix given inline (list of rows), as a file name, or as ``{file, name}``."""
+    if isinstance(value, list):
+        return _matrix(value, where)
+    if isinstance(value, str):
+        from .matrixio import read_matrix
+
+        return read_matrix(_file_path(value, where, base_dir), where)
+    if isinstance(value, dict):
+        _check_keys(value, _MATRIX_FILE, where)
+        if "file" not in value:
+            raise InputError(f"{where}.file", "is required: the matrix file's name")
+        if not isinstance(value["file"], str):
+            raise InputError(f"{where}.file", "must be a file name")
+        name = value.get("name")
+        if name is not None and not isinstance(name, str):
+            raise InputError(f"{where}.name", "must be the name of a variable in the file")
+        from .matrixio import read_matrix
+
+        return read_matrix(_file_path(value["file"], f"{where}.file", base_dir), where, name)
+    raise InputError(where, "must be a matrix: a list of rows, a file name (.mtx, .npy, .npz, .mat) "
+                            "or { file = ..., name = ... }")
+
+
+def _absolute_paths(doc, base_dir):
+    """Make the matrix-file names of a document absolute (so a copy parses anywhere)."""
+    if base_dir is None:
+        return doc
+
+    def fix(table, key):
+        if not isinstance(table, dict) or key not in table:
+            return
+        value = table[key]
+        if isinstance(value, str) and value.strip() and not Path(value).expanduser().is_absolute():
+            table[key] = str(Path(base_dir) / Path(value).expanduser())
+        elif isinstance(value, dict):
+            fix(value, "file")
+
+    structure = doc.get("structure")
+    for key in ("mass", "stiffness", "damping"):
+        fix(structure, key)
+    layers = doc.get("layers")
+    if isinstance(layers, list):
+        for layer in layers:
+            fix(layer, "matrix")
+    return doc
+
+
+def _structure(table, base_dir=None) -> Structure:
     table = _table(table, "structure")
     kind = table.get("type")
     if kind is None:
@@ -100,16 +231,16 @@ def _structure(table) -> Structure:
         for key in ("mass", "stiffness"):
             if key not in table:
                 raise InputError(f"structure.{key}", "is required")
-        M = _matrix(table["mass"], "structure.mass")
-        K = _matrix(table["stiffness"], "structure.stiffness")
-        C = _matrix(table["damping"], "structure.damping") if "damping" in table else None
+        M = _matrix_value(table["mass"], "structure.mass", base_dir)
+        K = _matrix_value(table["stiffness"], "structure.stiffness", base_dir)
+        C = _matrix_value(table["damping"], "structure.damping", base_dir) if "damping" in table else None
         structure = Structure(M, K, C, kind="matrices")
         if structure.damping is not None:
-            import numpy as np
-
-            C = structure.damping
-            if np.linalg.eigvalsh(C)[0] < -1e-10 * np.max(np.abs(C)):
-                raise InputError("structure.damping", "must be positive semi-definite (no negative damping)")
+            try:
+                check_definite("structure.damping", structure.damping, semidefinite=True)
+            except InputError:
+                raise InputError("structure.damping",
+                                 "must be positive semi-definite (no negative damping)") from None
         return structure
     raise InputError("structure.type", f"must be \"shear_frame\" or \"matrices\", got {kind!r}")
 
@@ -163,38 +294,85 @@ def _placements(spec, where, structure: Structure):
     return pairs
 
 
-def _damper(spec, index, structure, materials) -> DamperGroup:
-    where = f"dampers[{index}]"
-    spec = _table(spec, where)
-    _check_keys(spec, _DAMPER, where)
+def _network(spec, where):
+    """The network of a damper group or layer: ``model`` + parameters, or ``network`` text.
+
+    Returns ``(network, label)``.
+    """
+    has_model, has_network = "model" in spec, "network" in spec
+    if has_model and has_network:
+        raise InputError(where, "give either 'model' (a named model and its parameters) or 'network', not both")
+    if has_network:
+        for key in _PARAMETERS:
+            if key in spec:
+                raise InputError(f"{where}.{key}", "is not used with 'network': write the values inside the "
+                                                   "network text")
+        text = spec["network"]
+        net = parse_network(text, f"{where}.network")
+        return net, " ".join(text.split())
     name = spec.get("model")
     if name is None:
-        raise InputError(f"{where}.model", f"is required: one of {', '.join(MODELS)}")
-    if not isinstance(name, str) or name not in MODELS:
-        close = difflib.get_close_matches(str(name), list(MODELS), n=1)
+        raise InputError(f"{where}.model",
+                         f"is required: one of {', '.join(NAMED_MODELS)} (or give 'network' instead)")
+    if not isinstance(name, str) or name not in NAMED_MODELS:
+        close = difflib.get_close_matches(str(name), list(NAMED_MODELS), n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise InputError(f"{where}.model", f"unknown model {name!r}; expected one of {', '.join(MODELS)}{hint}")
+        raise InputError(f"{where}.model",
+                         f"unknown model {name!r}; expected one of {', '.join(NAMED_MODELS)}{hint}")
     params = {}
-    for key in ("k0", "c0", "alpha", "b1"):
+    for key in _PARAMETERS:
         if key in spec:
             params[key] = _number(spec[key], f"{where}.{key}")
     try:
         network = make_model(name, **params)
     except InputError as err:
         raise InputError(f"{where}.{err.field}", err.message) from None
-    material = None
-    if "material" in spec:
-        mname = spec["material"]
-        if not isinstance(mname, str):
-            raise InputError(f"{where}.material", "must be the name of a material")
-        if mname not in materials:
-            known = ", ".join(materials) or "none"
-            raise InputError(f"{where}.material", f"material {mname!r} is not defined under [materials] (defined: {known})")
-        material = materials[mname]
-    return DamperGroup(network, _placements(spec, where, structure), material, label=name)
+    return network, name
 
 
-def parse_model(data: dict, source: str = "model") -> Model:
+def _material_of(spec, where, materials):
+    if "material" not in spec:
+        return None
+    mname = spec["material"]
+    if not isinstance(mname, str):
+        raise InputError(f"{where}.material", "must be the name of a material")
+    if mname not in materials:
+        known = ", ".join(materials) or "none"
+        raise InputError(f"{where}.material", f"material {mname!r} is not defined under [materials] (defined: {known})")
+    return materials[mname]
+
+
+def _damper(spec, index, structure, materials) -> DamperGroup:
+    where = f"dampers[{index}]"
+    spec = _table(spec, where)
+    _check_keys(spec, _DAMPER, where)
+    network, label = _network(spec, where)
+    material = _material_of(spec, where, materials)
+    return DamperGroup(network, _placements(spec, where, structure), material, label=label)
+
+
+def _layer(spec, index, structure, materials, base_dir) -> Layer:
+    where = f"layers[{index}]"
+    spec = _table(spec, where)
+    _check_keys(spec, _LAYER, where)
+    network, label = _network(spec, where)
+    material = _material_of(spec, where, materials)
+    if "matrix" not in spec:
+        raise InputError(f"{where}.matrix", "is required: the matrix the layer's B(s) multiplies "
+                                            "(a list of rows or a file name)")
+    A = _matrix_value(spec["matrix"], f"{where}.matrix", base_dir)
+    try:
+        layer = Layer(network, A, material, label=label)
+    except InputError as err:
+        raise InputError(f"{where}.matrix", err.message) from None
+    if layer.matrix.shape != (structure.n, structure.n):
+        shape = layer.matrix.shape
+        raise InputError(f"{where}.matrix",
+                         f"must be {structure.n}x{structure.n} like the mass matrix, got {shape[0]}x{shape[1]}")
+    return layer
+
+
+def parse_model(data: dict, source: str = "model", base_dir=None) -> Model:
     """Build a :class:`~vedamp.model.Model` from a parsed TOML document.
 
     Parameters
@@ -203,24 +381,33 @@ def parse_model(data: dict, source: str = "model") -> Model:
         The document (as :func:`tomllib.loads` returns it).
     source : str
         Where it came from, for messages.
+    base_dir : str or Path, optional
+        Folder that relative matrix-file names are relative to (the model
+        file's); the working directory if omitted.  The document kept in the
+        model (``Model.document``) has these names made absolute.
     """
     _check_keys(data, _TOP, "")
     if "structure" not in data:
         raise InputError("structure", "the [structure] table is required")
-    structure = _structure(data["structure"])
+    structure = _structure(data["structure"], base_dir)
     materials = _materials(data.get("materials", {}))
     dampers_spec = data.get("dampers", [])
     if not isinstance(dampers_spec, list):
         raise InputError("dampers", "must be an array of tables: write [[dampers]]")
-    if not dampers_spec:
-        raise InputError("dampers", "at least one damper group is required: add a [[dampers]] table")
+    layers_spec = data.get("layers", [])
+    if not isinstance(layers_spec, list):
+        raise InputError("layers", "must be an array of tables: write [[layers]]")
+    if not dampers_spec and not layers_spec:
+        raise InputError("dampers", "at least one damper group is required: add a [[dampers]] table "
+                                    "(or a viscoelastic [[layers]] table)")
     dampers = [_damper(spec, i + 1, structure, materials) for i, spec in enumerate(dampers_spec)]
+    layers = [_layer(spec, i + 1, structure, materials, base_dir) for i, spec in enumerate(layers_spec)]
     analysis = _table(data.get("analysis", {}), "analysis")
     _check_keys(analysis, _ANALYSIS, "analysis")
     temperature = None
     if "temperature" in analysis:
         temperature = _number(analysis["temperature"], "analysis.temperature")
-        for group in dampers:
+        for group in dampers + layers:
             if group.material is not None and temperature <= group.material.shift_law.asymptote:
                 raise InputError("analysis.temperature",
                                  f"{temperature:g} °C is at or below the WLF asymptote T0 - C2 = "
@@ -229,7 +416,8 @@ def parse_model(data: dict, source: str = "model") -> Model:
                 raise InputError("analysis.temperature",
                                  f"{temperature:g} °C is too close to the WLF asymptote of material "
                                  f"{group.material.name!r}: the shift factor overflows")
-    return Model(structure, tuple(dampers), temperature, document=copy.deepcopy(data))
+    document = _absolute_paths(copy.deepcopy(data), base_dir)
+    return Model(structure, tuple(dampers), temperature, document=document, layers=tuple(layers))
 
 
 def load_model(path) -> Model:
@@ -254,13 +442,13 @@ def load_model(path) -> Model:
         raise InputError(str(path), "is a directory, not a model file") from None
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(str(path), f"cannot be read ({err.__class__.__name__})") from None
-    return loads(text, str(path))
+    return loads(text, str(path), base_dir=path.resolve().parent)
 
 
-def loads(text: str, source: str = "model") -> Model:
-    """Parse model-file text; see :func:`load_model`."""
+def loads(text: str, source: str = "model", base_dir=None) -> Model:
+    """Parse model-file text; see :func:`load_model` (``base_dir`` as in :func:`parse_model`)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError(source, f"is not valid TOML ({err})") from None
-    return parse_model(data, source)
+    return parse_model(data, source, base_dir)

@@ -556,7 +556,68 @@ def KsB(k0: float, c0: float, b1: float, alpha: float = 1.0) -> Network:
     return Series(Parallel(Spring(k0), Springpot(c0, alpha)), Inerter(b1))
 
 
-#: The named models and the parameters each takes (all required).
+def FZ(G0: float, Ginf: float, alpha: float = 1.0, tau: float = 1.0) -> Network:
+    """Fractional Zener model (fractional standard linear solid).
+
+    ``B(s) = (G0 + G∞ (sτ)^α) / (1 + (sτ)^α)``: the relaxed modulus ``G0`` at
+    low frequency, the unrelaxed modulus ``G∞`` at high frequency.  Built from
+    elements as a spring ``G0`` in parallel with a fractional Maxwell arm (a
+    spring ``G∞ − G0`` in series with a springpot ``(G∞ − G0) τ^α`` of order
+    ``α``), so the temperature shift of the springpot, ``c → a_T^α c``, is
+    ``τ → a_T τ``.
+
+    The poles of ``B`` solve ``(sτ)^α = −1``: ``|arg s| = π/α``, off the
+    principal sheet for α < 1; for α = 1 one real pole at ``s = −1/τ``.
+
+    Parameters
+    ----------
+    G0 : float
+        Relaxed (static) modulus, ≥ 0; N/m for a damper (Pa, or whatever the
+        matrix it multiplies leaves, for a layer).
+    Ginf : float
+        Unrelaxed (high-frequency) modulus, > G0, same units.
+    alpha : float
+        Fractional order, 0 < α ≤ 1.
+    tau : float
+        Relaxation time at the reference temperature, s (> 0).
+    """
+    G0 = _check_param("G0", G0)
+    Ginf = _check_param("Ginf", Ginf)
+    alpha = _check_param("alpha", alpha)
+    tau = _check_param("tau", tau, positive=True)
+    if not 0.0 < alpha <= 1.0:
+        raise InputError("alpha", f"must lie in (0, 1], got {alpha:g}")
+    if Ginf <= G0:
+        raise InputError("Ginf", f"must exceed G0 = {G0:g}, got {Ginf:g}")
+    arm = Ginf - G0
+    c = arm * tau**alpha
+    if not math.isfinite(c) or (c == 0.0):
+        raise InputError("tau", f"(Ginf - G0) tau^alpha = {c:g} is out of range")
+    return Parallel(Spring(G0), Series(Spring(arm), Springpot(c, alpha)))
+
+
+def FM(k0: float, c0: float, alpha: float = 1.0) -> Network:
+    """Fractional Maxwell model: a spring in series with a springpot.
+
+    ``B(s) = k0 c0 s^α / (k0 + c0 s^α)``; relaxation time
+    ``τ = (c0 / k0)^(1/α)``.  Poles where ``c0 s^α = −k0``: off the principal
+    sheet for α < 1, at ``s = −k0/c0`` for α = 1 (the classical Maxwell model).
+
+    Parameters
+    ----------
+    k0 : float
+        Spring stiffness, N/m (> 0).
+    c0 : float
+        Springpot parameter at the reference temperature, N·s^α/m (> 0).
+    alpha : float
+        Fractional order, 0 < α ≤ 1.
+    """
+    k0 = _check_param("k0", k0, positive=True)
+    c0 = _check_param("c0", c0, positive=True)
+    return Series(Spring(k0), Springpot(c0, alpha))
+
+
+#: The paper's six models and the parameters each takes (all required but alpha).
 MODELS: dict[str, tuple[str, ...]] = {
     "V": ("c0", "alpha"),
     "K": ("k0", "c0", "alpha"),
@@ -566,28 +627,39 @@ MODELS: dict[str, tuple[str, ...]] = {
     "KsB": ("k0", "c0", "b1", "alpha"),
 }
 
-_CONSTRUCTORS = {"V": V, "K": K, "VpB": VpB, "KpB": KpB, "VsB": VsB, "KsB": KsB}
+#: Every named model (the paper's six, fractional Zener, fractional Maxwell)
+#: and its parameters.
+NAMED_MODELS: dict[str, tuple[str, ...]] = {
+    **MODELS,
+    "FZ": ("G0", "Ginf", "alpha", "tau"),
+    "FM": ("k0", "c0", "alpha"),
+}
+
+_CONSTRUCTORS = {"V": V, "K": K, "VpB": VpB, "KpB": KpB, "VsB": VsB, "KsB": KsB, "FZ": FZ, "FM": FM}
 
 
 def make_model(name: str, **params: float) -> Network:
-    """Build one of the paper's named models from its parameters.
+    """Build a named model from its parameters.
 
     Parameters
     ----------
     name : str
-        ``"V"``, ``"K"``, ``"VpB"``, ``"KpB"``, ``"VsB"`` or ``"KsB"``.
+        One of the paper's models ``"V"``, ``"K"``, ``"VpB"``, ``"KpB"``,
+        ``"VsB"``, ``"KsB"``, or ``"FZ"`` (fractional Zener), ``"FM"``
+        (fractional Maxwell).
     **params : float
-        ``k0`` (N/m), ``c0`` (N·s^α/m), ``b1`` (kg), ``alpha``; exactly the
-        ones :data:`MODELS` lists for the model (``alpha`` defaults to 1).
+        ``k0`` (N/m), ``c0`` (N·s^α/m), ``b1`` (kg), ``alpha``; for FZ
+        ``G0``, ``Ginf``, ``tau`` (s), ``alpha``: exactly the ones
+        :data:`NAMED_MODELS` lists for the model (``alpha`` defaults to 1).
 
     Raises
     ------
     InputError
         Unknown model, missing or unexpected parameter, bad value.
     """
-    if name not in MODELS:
-        raise InputError("model", f"unknown model {name!r}; expected one of {', '.join(MODELS)}")
-    wanted = MODELS[name]
+    if name not in NAMED_MODELS:
+        raise InputError("model", f"unknown model {name!r}; expected one of {', '.join(NAMED_MODELS)}")
+    wanted = NAMED_MODELS[name]
     params = dict(params)
     params.setdefault("alpha", 1.0)
     for key in params:
@@ -597,3 +669,165 @@ def make_model(name: str, **params: float) -> Network:
         if key not in params:
             raise InputError(key, f"is required by model {name}")
     return _CONSTRUCTORS[name](**params)
+
+
+# -- networks written as text ----------------------------------------------
+
+#: Elements of the network text: name -> (constructor, parameter descriptions).
+_ELEMENTS = {
+    "spring": (Spring, ("stiffness k, N/m",)),
+    "dashpot": (Dashpot, ("damping coefficient c, N·s/m",)),
+    "springpot": (Springpot, ("damping parameter c, N·s^α/m", "order alpha")),
+    "inerter": (Inerter, ("inertance b, kg",)),
+}
+_COMBINATORS = {"series": Series, "parallel": Parallel}
+_MAX_DEPTH = 64
+
+
+class _NetworkParser:
+    """Recursive descent over the grammar::
+
+        network  := element | combo
+        element  := NAME "(" number ("," number)* ")"      NAME in spring, dashpot, springpot, inerter
+        combo    := ("series" | "parallel") "(" network ("," network)+ ")"
+        number   := decimal or scientific literal (1, 2.5, 4e5, 3.0E-2)
+    """
+
+    def __init__(self, text: str, field: str):
+        import re
+
+        self.text = text
+        self.field = field
+        self.pos = 0
+        self._number_re = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+        self._name_re = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+    def error(self, message, pos=None):
+        pos = self.pos if pos is None else pos
+        return InputError(self.field, f"at position {pos + 1}: {message}")
+
+    def skip(self):
+        while self.pos < len(self.text) and self.text[self.pos].isspace():
+            self.pos += 1
+
+    def describe(self):
+        self.skip()
+        if self.pos >= len(self.text):
+            return "the end of the text"
+        return repr(self.text[self.pos])
+
+    def expect(self, char):
+        self.skip()
+        if self.pos < len(self.text) and self.text[self.pos] == char:
+            self.pos += 1
+            return
+        raise self.error(f"expected {char!r}, found {self.describe()}")
+
+    def peek(self, char):
+        self.skip()
+        return self.pos < len(self.text) and self.text[self.pos] == char
+
+    def name(self):
+        self.skip()
+        m = self._name_re.match(self.text, self.pos)
+        if not m:
+            raise self.error(f"expected an element (spring, dashpot, springpot, inerter) or series/parallel, "
+                             f"found {self.describe()}")
+        self.pos = m.end()
+        return m.group(0), m.start()
+
+    def number(self):
+        self.skip()
+        m = self._number_re.match(self.text, self.pos)
+        if not m:
+            raise self.error(f"expected a number, found {self.describe()}")
+        self.pos = m.end()
+        value = float(m.group(0))
+        if not math.isfinite(value):
+            raise self.error(f"number {m.group(0)} is out of range", m.start())
+        return value
+
+    def network(self, depth=0):
+        if depth > _MAX_DEPTH:
+            raise self.error(f"networks nested deeper than {_MAX_DEPTH} levels are not supported")
+        word, start = self.name()
+        key = word.lower()
+        if key in _COMBINATORS:
+            self.expect("(")
+            members = [self.network(depth + 1)]
+            while self.peek(","):
+                self.pos += 1
+                members.append(self.network(depth + 1))
+            self.expect(")")
+            if len(members) < 2:
+                raise self.error(f"{key} needs at least two members, got one", start)
+            return _COMBINATORS[key](*members)
+        if key not in _ELEMENTS:
+            import difflib
+
+            close = difflib.get_close_matches(key, [*_ELEMENTS, *_COMBINATORS], n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else (
+                "; expected spring, dashpot, springpot, inerter, series or parallel")
+            raise self.error(f"unknown element {word!r}{hint}", start)
+        build, described = _ELEMENTS[key]
+        self.expect("(")
+        args = [self.number()]
+        while self.peek(","):
+            self.pos += 1
+            args.append(self.number())
+        self.expect(")")
+        if len(args) != len(described):
+            plural = "argument" if len(described) == 1 else "arguments"
+            raise self.error(f"{key} takes {len(described)} {plural} ({', '.join(described)}), got {len(args)}",
+                             start)
+        try:
+            return build(*args)
+        except InputError as err:
+            param = {"k0": "k", "c0": "c", "b1": "b"}.get(err.field, err.field)
+            raise self.error(f"{key}: {param} {err.message}", start) from None
+
+    def parse(self):
+        if not self.text.strip():
+            raise InputError(self.field, "is empty; write e.g. \"parallel(spring(4e5), springpot(4e4, 0.5))\"")
+        net = self.network()
+        self.skip()
+        if self.pos < len(self.text):
+            raise self.error(f"unexpected {self.describe()} after the end of the network")
+        return net
+
+
+def parse_network(text: str, field: str = "network") -> Network:
+    """Read a rheological network from text.
+
+    The text is an element or a combination of networks::
+
+        spring(k)            k in N/m                 B = k
+        dashpot(c)           c in N·s/m               B = c s
+        springpot(c, alpha)  c in N·s^α/m, 0 < α ≤ 1  B = c s^α
+        inerter(b)           b in kg                  B = b s²
+        parallel(n1, n2, …)  forces add               B = Σ B_i
+        series(n1, n2, …)    displacements add        1/B = Σ 1/B_i
+
+    with at least two members in ``parallel`` and ``series``; names are
+    case-insensitive, spaces are ignored.  The KsB model is
+    ``series(parallel(spring(4e5), springpot(4e4, 0.5)), inerter(3000))``.
+    No Python is evaluated: a small recursive-descent parser reads it.
+
+    Parameters
+    ----------
+    text : str
+    field : str
+        Name of the field the text came from, for error messages.
+
+    Returns
+    -------
+    Network
+
+    Raises
+    ------
+    InputError
+        Naming ``field`` and the 1-based character position of the mistake.
+    """
+    if not isinstance(text, str):
+        raise InputError(field, f"must be a string such as \"series(spring(1e5), dashpot(2e3))\", got {text!r}")
+    return _NetworkParser(text, field).parse()

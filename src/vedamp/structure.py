@@ -8,13 +8,15 @@ frame degree of freedom ``i`` is the horizontal displacement of floor ``i``
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import InputError
 
-__all__ = ["Structure", "shear_frame", "location_vector"]
+__all__ = ["Structure", "shear_frame", "location_vector", "as_dense", "is_sparse", "check_matrix",
+           "check_definite", "matrix_norm"]
 
 
 def _finite_positive_list(name, values):
@@ -32,34 +34,189 @@ def _finite_positive_list(name, values):
     return arr
 
 
-def _square(name, value, n=None):
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(name, "must be a square matrix of numbers") from None
+#: Sparse matrices up to this size are checked for definiteness by a dense
+#: Cholesky factorisation; larger ones by a sparse LDLᵀ (see :func:`check_definite`).
+DENSE_CHECK_LIMIT = 2000
+
+
+def is_sparse(A) -> bool:
+    """True for a scipy.sparse matrix or array (without importing scipy)."""
+    sp = sys.modules.get("scipy.sparse")
+    return sp is not None and sp.issparse(A)
+
+
+def as_dense(A):
+    """``A`` as a dense ndarray: the one place where sparse matrices are densified.
+
+    The eigenvalue solvers, the dynamic stiffness and the exact
+    linearisation work on dense arrays; they call this on every structural
+    or layer matrix (a dense input is returned as it is, without a copy).
+    Sparse solvers replace the calls, not the data.
+
+    Parameters
+    ----------
+    A : ndarray, scipy.sparse matrix or array, or None
+    """
+    if A is None:
+        return None
+    if is_sparse(A):
+        return A.toarray()
+    return np.asarray(A)
+
+
+def matrix_norm(A) -> float:
+    """Frobenius norm of a dense or sparse matrix."""
+    if is_sparse(A):
+        return float(np.sqrt(np.sum(np.abs(A.data) ** 2)))
+    return float(np.linalg.norm(A))
+
+
+def check_matrix(name, value, n=None):
+    """A validated, symmetrised square matrix, dense or sparse as given.
+
+    Parameters
+    ----------
+    name : str
+        Field name for errors (``"structure.mass"``).
+    value : array_like or scipy.sparse matrix
+    n : int, optional
+        Required size.
+
+    Returns
+    -------
+    ndarray or scipy.sparse.csr_array
+        ``(A + Aᵀ)/2``; a sparse input stays sparse (CSR).
+
+    Raises
+    ------
+    InputError
+        Not square (or not ``n × n``), complex, entries not finite, or not
+        symmetric to a relative tolerance of 1e-10 of its largest entry
+        (matrices symmetric only to round-off, like those of NLEVP, pass and
+        are symmetrised).
+    """
+    if is_sparse(value):
+        import scipy.sparse as sp
+
+        if np.issubdtype(value.dtype, np.complexfloating):
+            raise InputError(name, "must be real, got complex entries")
+        try:
+            a = sp.csr_array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(name, "must be a square matrix of numbers") from None
+        a.sum_duplicates()
+        entries = a.data
+    else:
+        if np.iscomplexobj(value):
+            raise InputError(name, "must be real, got complex entries")
+        try:
+            a = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(name, "must be a square matrix of numbers") from None
+        entries = a
     if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
         raise InputError(name, f"must be a square matrix, got shape {a.shape}")
     if n is not None and a.shape[0] != n:
         raise InputError(name, f"must be {n}x{n} like the mass matrix, got {a.shape[0]}x{a.shape[1]}")
-    if not np.all(np.isfinite(a)):
+    if not np.all(np.isfinite(entries)):
         raise InputError(name, "has entries that are not finite")
-    scale = max(np.max(np.abs(a)), 1e-300)
-    if np.max(np.abs(a - a.T)) > 1e-10 * scale:
-        raise InputError(name, "must be symmetric")
+    scale = max(float(np.max(np.abs(entries))) if entries.size else 0.0, 1e-300)
+    if is_sparse(a):
+        d = (a - a.T).tocsr()
+        asym = float(np.max(np.abs(d.data))) if d.nnz else 0.0
+    else:
+        asym = float(np.max(np.abs(a - a.T)))
+    if asym > 1e-10 * scale:
+        raise InputError(name, f"must be symmetric (largest |A - A^T| is {asym:.3g}, largest |A| {scale:.3g})")
+    if is_sparse(a):
+        out = ((a + a.T) * 0.5).tocsr()
+        out.eliminate_zeros()
+        out.sort_indices()
+        return out
     return 0.5 * (a + a.T)
+
+
+def check_definite(name, A, semidefinite: bool = False):
+    """Raise InputError unless the symmetric matrix ``A`` is positive (semi-)definite.
+
+    What is checked:
+
+    - dense ``A``: a Cholesky factorisation (positive definite), or the
+      smallest eigenvalue ≥ −1e-10 ‖A‖ (semi-definite);
+    - sparse ``A``: first a positive (non-negative) diagonal, naming the first
+      offending degree of freedom; a diagonal matrix is then decided.
+      Otherwise, up to :data:`DENSE_CHECK_LIMIT` degrees of freedom, the dense
+      test above; beyond it, for definiteness, a sparse LDLᵀ factorisation
+      (SuperLU with symmetric, diagonal pivoting) whose pivots must all be
+      positive (Sylvester's law of inertia); semi-definiteness of a large
+      sparse matrix is only checked on the diagonal.
+
+    Parameters
+    ----------
+    name : str
+        Field name for errors.
+    A : ndarray or scipy.sparse matrix
+        Symmetric (as :func:`check_matrix` returns it).
+    semidefinite : bool
+        Accept positive semi-definite matrices.
+    """
+    want = "positive semi-definite" if semidefinite else "positive definite"
+    if is_sparse(A):
+        d = A.diagonal()
+        bad = np.nonzero(d < 0 if semidefinite else d <= 0)[0]
+        if len(bad):
+            i = int(bad[0])
+            raise InputError(name, f"must be {want}, but diagonal entry {i + 1} is {d[i]:g}")
+        off = A.nnz - int(np.count_nonzero(d))
+        if off == 0:
+            return
+        if A.shape[0] > DENSE_CHECK_LIMIT:
+            if not semidefinite:
+                _check_sparse_definite(name, A)
+            return
+        A = A.toarray()
+    if semidefinite:
+        scale = float(np.max(np.abs(A))) if A.size else 0.0
+        if scale and np.linalg.eigvalsh(A)[0] < -1e-10 * scale:
+            raise InputError(name, f"must be {want}")
+        return
+    try:
+        np.linalg.cholesky(A)
+    except np.linalg.LinAlgError:
+        raise InputError(name, f"must be {want}") from None
+
+
+def _check_sparse_definite(name, A):
+    """Positive pivots of a symmetric sparse LDLᵀ (SuperLU, diagonal pivoting)."""
+    import scipy.sparse.linalg as spla
+
+    try:
+        lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
+    except RuntimeError:  # exactly singular
+        raise InputError(name, "must be positive definite (it is singular)") from None
+    if not np.array_equal(lu.perm_r, lu.perm_c) or np.any(lu.U.diagonal() <= 0):
+        raise InputError(name, "must be positive definite")
 
 
 @dataclass(frozen=True, eq=False)
 class Structure:
     """Mass, damping and stiffness of a linear structure.
 
+    The matrices may be dense arrays or scipy.sparse matrices; when any of
+    them is sparse all three are kept sparse (``scipy.sparse.csr_array``).
+    Each is checked (:func:`check_matrix`: square, same size, finite,
+    symmetric to 1e-10 relative, then symmetrised) and ``M`` and ``K`` must be
+    positive definite (:func:`check_definite` says how far that is checked
+    for large sparse matrices).
+
     Parameters
     ----------
-    mass : ndarray, shape (n, n)
+    mass : ndarray or sparse, shape (n, n)
         Mass matrix ``M0``, kg; symmetric positive definite.
-    stiffness : ndarray, shape (n, n)
+    stiffness : ndarray or sparse, shape (n, n)
         Stiffness matrix ``K0``, N/m; symmetric positive definite.
-    damping : ndarray, shape (n, n), optional
+    damping : ndarray or sparse, shape (n, n), optional
         Inherent damping ``C0``, N·s/m; symmetric.  Zero by default.
     kind : str
         ``"shear_frame"`` or ``"matrices"``; a shear frame knows its storeys.
@@ -71,20 +228,19 @@ class Structure:
     kind: str = "matrices"
 
     def __post_init__(self):
-        m = _square("structure.mass", self.mass)
+        m = check_matrix("structure.mass", self.mass)
         n = m.shape[0]
-        k = _square("structure.stiffness", self.stiffness, n)
-        c = None if self.damping is None else _square("structure.damping", self.damping, n)
-        if c is not None and not np.any(c):
+        k = check_matrix("structure.stiffness", self.stiffness, n)
+        c = None if self.damping is None else check_matrix("structure.damping", self.damping, n)
+        if c is not None and not (c.nnz if is_sparse(c) else np.any(c)):
             c = None
-        try:
-            np.linalg.cholesky(m)
-        except np.linalg.LinAlgError:
-            raise InputError("structure.mass", "must be positive definite") from None
-        try:
-            np.linalg.cholesky(k)
-        except np.linalg.LinAlgError:
-            raise InputError("structure.stiffness", "must be positive definite") from None
+        if any(is_sparse(a) for a in (m, k, c)):
+            import scipy.sparse as sp
+
+            m, k = sp.csr_array(m), sp.csr_array(k)
+            c = None if c is None else sp.csr_array(c)
+        check_definite("structure.mass", m)
+        check_definite("structure.stiffness", k)
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "stiffness", k)
         object.__setattr__(self, "damping", c)
@@ -93,6 +249,11 @@ class Structure:
     def n(self) -> int:
         """Number of degrees of freedom."""
         return self.mass.shape[0]
+
+    @property
+    def sparse(self) -> bool:
+        """True when the matrices are held sparse (``scipy.sparse.csr_array``)."""
+        return is_sparse(self.mass)
 
     def storey(self, i: int, field: str = "storeys") -> tuple[int, int]:
         """Degrees of freedom ``(i − 1, i)`` bounding storey ``i`` of a shear frame."""

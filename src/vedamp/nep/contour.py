@@ -34,7 +34,11 @@ the tolerance is halved, so an eigenvalue near the contour, or the branch point
 closer together than ``cluster_tol`` (relative to the contour's size) are
 recomputed with a second, small circle around the cluster.  Each eigenvalue is
 then refined by Newton's method on the bordered system of
-:mod:`vedamp.nep.continuation` and certified by its relative residual.
+:mod:`vedamp.nep.continuation` and certified by its relative residual.  When
+a region holds eigenvalues of very different size (0.03 and 19 000 1/s, say)
+the small ones have tiny residues and come out of one contour inaccurately;
+if fewer distinct certified eigenpairs than the count result, a rectangle is
+cut in two and each half solved again, recursively (:func:`contour_eigenvalues`).
 
 For a problem with fractional powers (``op.real`` false) ``s^α`` has its branch
 cut on the negative real axis and ``T`` is holomorphic only off ``(−∞, 0]``:
@@ -80,6 +84,7 @@ _W15 = np.concatenate([_WK[:-1], _WK[::-1]])
 _G7 = np.zeros(15)
 _G7[[1, 3, 5, 9, 11, 13]] = np.concatenate([_WG[:-1], _WG[:-1][::-1]])
 _G7[7] = _WG[-1]
+_EPS = np.finfo(float).eps
 
 
 # -- regions ---------------------------------------------------------------------------------------
@@ -223,7 +228,8 @@ class ContourOptions:
         default.
     rank_tol : float
         Singular values of ``B0`` below ``rank_tol`` times the largest count
-        as zero.
+        as zero (unless a clear gap of three decades sits at the argument
+        principle's count).
     cluster_tol : float
         Eigenvalues closer than ``cluster_tol`` times the contour's radius are
         recomputed on a small circle around them.
@@ -234,6 +240,8 @@ class ContourOptions:
     residual_tol : float
         An eigenpair with relative residual (see
         :meth:`SplitOperator.relative_residual`) at most this is certified.
+    max_depth : int
+        Levels of subdivision of a rectangle allowed.
     seed : int
         Seed of the random probing matrix (results are reproducible).
     """
@@ -242,11 +250,12 @@ class ContourOptions:
     quad_tol: float = 1e-13
     max_nodes: int = 200_000
     probes: int | None = None
-    rank_tol: float = 1e-9
+    rank_tol: float = 1e-11
     cluster_tol: float = 1e-5
     newton_tol: float = 1e-15
     max_newton: int = 12
     residual_tol: float = 1e-10
+    max_depth: int = 40
     seed: int = 0
 
 
@@ -286,19 +295,25 @@ class ContourResult:
         Relative residuals ``‖T(λ)v‖ / (Σ|f_k(λ)| ‖A_k‖_F ‖v‖)``.
     newton : ndarray of bool, shape (k,)
         Newton's method converged and was kept (otherwise the contour value is
-        reported).
+        reported: Newton failed, or in a tight cluster it ran onto a
+        neighbour's eigenpair).
     certified : ndarray of bool, shape (k,)
         Residual at most ``residual_tol`` and the eigenvalue inside the region.
+        Certified eigenpairs are distinct (no two share eigenvalue and
+        eigenvector).
     inside : ndarray of bool, shape (k,)
         The eigenvalue lies in the closed region.
     singular_values : ndarray
-        Of ``B0``, relative to the largest.
+        Of ``B0`` on the region's contour, relative to the largest.
     rank : int
-        Number of singular values above ``rank_tol``: the contour's count.
+        The contour's count: the numerical rank of ``B0`` (summed over the
+        parts if the region was subdivided).
     argument : ArgumentPrinciple
         The independent count.
     nodes : int
         Quadrature nodes on the region's contour.
+    pieces : int
+        Parts the region was cut into (1 if Beyn's method resolved it whole).
     """
 
     region: object
@@ -313,6 +328,7 @@ class ContourResult:
     rank: int
     argument: ArgumentPrinciple
     nodes: int
+    pieces: int = 1
 
     @property
     def count(self) -> int:
@@ -338,7 +354,7 @@ class _Nodes:
 
 
 def _inverse(op, z, p):
-    """``T(z)^{-1}`` and ``tr(T^{-1} T')`` at points ``z`` of problem ``p``; None where singular."""
+    """``T(z)^{-1}`` and ``tr(T^{-1} T')`` at points ``z`` of problem ``p``; NaN where ``T`` is singular."""
     T, dT, _ = op.matrices(z, np.ones(len(z)), np.full(len(z), p), "T dT")
     try:
         tinv = np.linalg.inv(T)
@@ -349,23 +365,32 @@ def _inverse(op, z, p):
                 tinv[i] = np.linalg.inv(T[i])
             except np.linalg.LinAlgError:
                 tinv[i] = np.nan
-    trace = np.einsum("bij,bji->b", tinv, dT)
-    return tinv, trace
+    return tinv, np.einsum("bij,bji->b", tinv, dT)
 
 
-def _integrate(op, region, p, opt: ContourOptions) -> _Nodes:
-    """Adaptive Gauss–Kronrod quadrature of ``T^{-1}`` and ``tr(T^{-1}T')`` along the boundary."""
+def _integrate(op, region, p, opt: ContourOptions, correction=None) -> _Nodes:
+    """Adaptive Gauss–Kronrod quadrature of ``T^{-1}`` and ``tr(T^{-1}T')`` along the boundary.
+
+    A panel is accepted when the Kronrod and Gauss values of both integrals
+    agree to the tolerance (``quad_tol`` of ``∮‖T^{-1}‖|ds|`` for ``T^{-1}``,
+    ``10⁻⁶`` for the count, in proportion to the panel's length), or when
+    the count is resolved, ``‖T^{-1}‖`` and the trace are nearly constant over
+    it, the difference is below ``10⁻⁹`` of the panel's ``∫‖T^{-1}‖|ds|`` and
+    halving no longer reduces it: then rounding errors in ``T(s)``
+    (cancellation near an eigenvalue, on a small circle around a cluster) set
+    the accuracy, not the rule.
+    """
     segs = region.segments()
     lengths = []
     for z, dz in segs:  # arc length of each side, for the initial panels and the error shares
         t = 0.5 * (_X15 + 1.0)
         lengths.append(float(np.sum(0.5 * _W15 * np.abs(dz(t)))))
     total = sum(lengths)
-    pending = []
+    pending = []                     # (side, a, b, parent's error in T^{-1} per half)
     for k, L in enumerate(lengths):
         m = max(2, int(round(opt.panels * L / total)))
         edges = np.linspace(0.0, 1.0, m + 1)
-        pending += [(k, a, b) for a, b in zip(edges[:-1], edges[1:])]
+        pending += [(k, a, b, math.inf) for a, b in zip(edges[:-1], edges[1:])]
     nodes = _Nodes()
     scale = None
     used = 0
@@ -381,6 +406,7 @@ def _integrate(op, region, p, opt: ContourOptions) -> _Nodes:
         seg = np.array([q[0] for q in pending])
         a = np.array([q[1] for q in pending])
         b = np.array([q[2] for q in pending])
+        parent_t = np.array([q[3] for q in pending])
         t = 0.5 * (a + b)[:, None] + 0.5 * (b - a)[:, None] * _X15[None, :]
         z = np.empty(t.shape, dtype=complex)
         dz = np.empty(t.shape, dtype=complex)
@@ -388,6 +414,8 @@ def _integrate(op, region, p, opt: ContourOptions) -> _Nodes:
             rows = seg == k
             z[rows], dz[rows] = segs[k][0](t[rows]), segs[k][1](t[rows])
         tinv, trace = _inverse(op, z.ravel(), p)
+        if correction is not None:
+            trace = trace + correction(z.ravel())
         if not (np.all(np.isfinite(tinv)) and np.all(np.isfinite(trace))):
             bad = z.ravel()[~np.isfinite(trace) | ~np.all(np.isfinite(tinv), axis=(1, 2))][0]
             raise ConvergenceError(f"T(s) is singular on the contour at s = {bad:.6g}: an eigenvalue lies on "
@@ -399,13 +427,20 @@ def _integrate(op, region, p, opt: ContourOptions) -> _Nodes:
         wk, wg = half * _W15[None, :], half * _G7[None, :]
         err_t = np.linalg.norm(np.einsum("pk,pkij->pij", wk - wg, tinv), axis=(1, 2))
         err_a = np.abs(np.sum((wk - wg) * trace, axis=1))
-        mass = np.einsum("pk,pk->p", np.abs(wk), np.linalg.norm(tinv, axis=(2, 3)))
+        inorm = np.linalg.norm(tinv, axis=(2, 3))
         arclen = np.sum(np.abs(wk), axis=1) * 2.0 * math.pi
         if scale is None:
-            scale = float(np.sum(mass))
+            scale = float(np.einsum("pk,pk->", np.abs(wk), inorm))
         share = arclen / total
-        good = (err_t <= opt.quad_tol * scale * np.maximum(share, 1e-6)) & (err_a <= 1e-6 * np.maximum(share, 1e-3))
-        good |= (b - a) < 1e-12  # cannot split further; the count check will tell
+        good = ((err_t <= opt.quad_tol * scale * np.maximum(share, 1e-6))
+                & (err_a <= 1e-6 * np.maximum(share, 1e-3)))
+        mass = np.einsum("pk,pk->p", np.abs(wk), inorm)
+        atr = np.abs(trace)
+        flat = ((np.max(inorm, axis=1) <= 2.0 * np.min(inorm, axis=1))
+                & (np.max(atr, axis=1) <= 2.0 * np.min(atr, axis=1)))
+        stalled = (flat & (err_t >= 0.25 * parent_t) & (err_t <= 1e-9 * mass)
+                   & (err_a <= 1e-6 * np.maximum(share, 1e-3)))
+        good |= stalled | ((b - a) < 1e-12)  # the count checks will tell if that was wrong
         for i in np.nonzero(good)[0]:
             nodes.z.append(z[i])
             nodes.w.append(wk[i])
@@ -414,11 +449,14 @@ def _integrate(op, region, p, opt: ContourOptions) -> _Nodes:
         pending = []
         for i in np.nonzero(~good)[0]:
             mid = 0.5 * (a[i] + b[i])
-            pending += [(int(seg[i]), a[i], mid), (int(seg[i]), mid, b[i])]
+            et = 0.5 * err_t[i]
+            pending += [(int(seg[i]), a[i], mid, et), (int(seg[i]), mid, b[i], et)]
     return nodes
 
 
 def _check_region(op: SplitOperator, region):
+    if getattr(op, "sparse", False):
+        raise TypeError("the contour solver needs a dense split operator (it forms T(s)^{-1} at every node)")
     if not op.real and region.crosses_cut():
         raise InputError("region", "meets the branch cut of s^alpha on the negative real axis (or the branch "
                                    "point s = 0): keep it in Im s > 0 for fractional orders")
@@ -432,8 +470,8 @@ def _count(value: complex) -> int:
     return count
 
 
-def argument_principle(op: SplitOperator, region, problem: int = 0,
-                       options: ContourOptions | None = None) -> ArgumentPrinciple:
+def argument_principle(op: SplitOperator, region, problem: int = 0, options: ContourOptions | None = None,
+                       correction=None) -> ArgumentPrinciple:
     """Count the eigenvalues of ``T(s)`` inside ``region`` by the argument principle.
 
     Parameters
@@ -445,6 +483,13 @@ def argument_principle(op: SplitOperator, region, problem: int = 0,
     problem : int
         Index ``p`` of the problem in the operator's batch.
     options : ContourOptions, optional
+    correction : callable, optional
+        For an operator with poles (a term ``B(s) A`` whose ``B`` has poles):
+        ``correction(s)`` is the logarithmic derivative ``f'/f`` of a scalar
+        function ``f`` vanishing there so that ``f(s) det T(s)`` has no poles
+        inside the region (``T^{-1}`` itself stays holomorphic at such poles,
+        so Beyn's moments need nothing).  The argument principle then counts
+        the zeros of ``f det T``: the eigenvalues.
 
     Returns
     -------
@@ -452,7 +497,7 @@ def argument_principle(op: SplitOperator, region, problem: int = 0,
     """
     opt = options or ContourOptions()
     _check_region(op, region)
-    _, w, _, trace = _integrate(op, region, problem, opt).arrays()
+    _, w, _, trace = _integrate(op, region, problem, opt, correction).arrays()
     value = complex(np.sum(w * trace))
     return ArgumentPrinciple(value, _count(value), len(w))
 
@@ -460,16 +505,46 @@ def argument_principle(op: SplitOperator, region, problem: int = 0,
 # -- Beyn's method ------------------------------------------------------------------------------------------
 
 
-def _beyn(op, region, p, opt, rng):
-    """Eigenvalues and eigenvectors inside ``region`` from the contour moments (unrefined)."""
-    z, w, tinv, trace = _integrate(op, region, p, opt).arrays()
+def _rank(rel, k, tol):
+    """Numerical rank of ``B0`` from its singular values ``rel`` (relative to the largest).
+
+    The count of values above ``tol``; where that differs from the argument
+    principle's ``k`` but the singular values show a clear gap exactly there
+    (``σ_k ≥ 10³ σ_{k+1}``, ``σ_k`` above rounding), the gap decides: the
+    residues of eigenvalues of very different size span many decades.
+    """
+    rank = int(np.sum(rel > tol))
+    if rank != k and 0 < k < len(rel) and rel[k - 1] > 1e3 * _EPS and rel[k - 1] >= 1e3 * rel[k]:
+        return k
+    return rank
+
+
+@dataclass
+class _Beyn:
+    """Unrefined output of Beyn's method on one contour."""
+
+    lam: np.ndarray
+    vecs: np.ndarray
+    rel: np.ndarray
+    rank: int
+    ap: ArgumentPrinciple
+
+
+def _beyn(op, region, p, opt, rng, correction=None) -> _Beyn:
+    """Eigenvalues and eigenvectors inside ``region`` from the contour moments (unrefined).
+
+    The number of moments ``K`` (with ``Kℓ ≥ k + 2``) is chosen, among four
+    candidates, for the widest gap in the singular values at the argument
+    principle's count ``k``.
+    """
+    z, w, tinv, trace = _integrate(op, region, p, opt, correction).arrays()
     ap_value = complex(np.sum(w * trace))
     ap = ArgumentPrinciple(ap_value, _count(ap_value), len(z))
     k = ap.count
     N = op.size
     ell = min(N, opt.probes or N)
     if k == 0:
-        return np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap
+        return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap)
     V = rng.standard_normal((N, ell)) + 1j * rng.standard_normal((N, ell))
     V /= np.linalg.norm(V, axis=0)
     c = complex(getattr(region, "centre", 0.0))
@@ -477,26 +552,26 @@ def _beyn(op, region, p, opt, rng):
     mu = (z - c) / rho
     X = tinv @ V                                                        # (B, N, ℓ)
     K0 = max(1, math.ceil((k + 2) / ell))
-    # more moments if the eigenvectors inside are linearly dependent (rank deficient with K0)
+    powers = (w[None, :] * mu[None, :] ** np.arange(2 * (K0 + 3))[:, None])   # (moments, B)
+    moments = list((powers @ X.reshape(len(z), -1)).reshape(-1, N, ell))
+    best = None
     for K in range(K0, K0 + 4):
-        moments = [np.einsum("b,bij->ij", w * mu**q, X) for q in range(2 * K)]
         B0 = np.block([[moments[i + j] for j in range(K)] for i in range(K)])
-        B1 = np.block([[moments[i + j + 1] for j in range(K)] for i in range(K)])
         U, sv, Wh = np.linalg.svd(B0, full_matrices=False)
         rel = sv / sv[0]
-        rank = int(np.sum(rel > opt.rank_tol))
-        if rank >= k:
-            break
+        rank = _rank(rel, k, opt.rank_tol)
+        gap = rel[k - 1] / max(rel[k], 1e-300) if rank == k else 0.0
+        if best is None or gap > best[0]:
+            best = (gap, K, U, sv, Wh, rel, rank)
+    _, K, U, sv, Wh, rel, rank = best
     if rank != k:
-        raise ConvergenceError(
-            f"the contour's rank ({rank}, singular values relative to the largest: "
-            f"{', '.join(f'{x:.1e}' for x in rel[:k + 3])}) disagrees with the argument principle ({k}) "
-            f"in region {region.to_list()}")
+        return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), rel, rank, ap)
+    B1 = np.block([[moments[i + j + 1] for j in range(K)] for i in range(K)])
     small = U[:, :k].conj().T @ B1 @ Wh[:k].conj().T / sv[:k][None, :]
     mu_j, Y = np.linalg.eig(small)
     vecs = (U[:N, :k] @ Y).T
     vecs /= np.linalg.norm(vecs, axis=1)[:, None]
-    return c + rho * mu_j, vecs, rel, rank, ap
+    return _Beyn(c + rho * mu_j, vecs, rel, rank, ap)
 
 
 def _clusters(lam, tol):
@@ -520,44 +595,30 @@ def _clusters(lam, tol):
     return [g for g in groups.values() if len(g) > 1]
 
 
-def _zoom(op, lam, vecs, p, opt, rng, region_radius):
-    """Recompute each cluster of close eigenvalues on a small circle around it."""
+def _zoom(op, lam, vecs, p, opt, rng, region_radius, correction=None):
+    """Recompute each cluster of close eigenvalues on a small circle around it.
+
+    A cluster whose circle does not hold exactly its members (by the argument
+    principle and the rank) is left as it was.
+    """
+    lam, vecs = lam.copy(), vecs.copy()
     for group in _clusters(lam, opt.cluster_tol * region_radius):
         centre = complex(np.mean(lam[group]))
         diam = max(abs(lam[i] - lam[j]) for i in group for j in group)
         others = [abs(lam[i] - centre) for i in range(len(lam)) if i not in group]
         gap = min(others) if others else math.inf
-        r = max(20.0 * diam, 1e-8 * max(abs(centre), region_radius))
+        r = max(50.0 * diam, 1e-7 * max(abs(centre), 1e-3 * region_radius))
         r = min(r, 0.5 * gap, 1e-2 * region_radius)
         disc = circle(centre, r)
         if r <= diam or (not op.real and disc.crosses_cut()):
             continue
-        mu, v, _, _, ap = _beyn(op, disc, p, opt, rng)
-        if ap.count != len(group):
-            raise ConvergenceError(f"a cluster of {len(group)} eigenvalues near s = {centre:.6g} holds "
-                                   f"{ap.count} by the argument principle on a circle of radius {r:.2g}")
-        lam[group], vecs[group] = mu, v
+        try:
+            got = _beyn(op, disc, p, opt, rng, correction)
+        except ConvergenceError:
+            continue
+        if got.ap.count == len(group) and got.rank == len(group):
+            lam[group], vecs[group] = got.lam, got.vecs
     return lam, vecs
-
-
-def _refine(op, lam, vecs, p, opt, scale):
-    """Newton's method from each contour eigenpair; keeps a result only if it stayed close and distinct."""
-    k = len(lam)
-    pp = np.full(k, p)
-    s, q, _, conv, _ = _newton(op, lam.astype(complex), vecs, np.ones(k), pp, _normaliser(vecs), opt.newton_tol,
-                               opt.max_newton)
-    q = q / np.linalg.norm(q, axis=1)[:, None]
-    near = np.abs(s - lam) <= 1e-6 * scale
-    similar = _mac(q, vecs) >= 0.5
-    keep = conv & near & similar & np.isfinite(s)
-    # two starts that converged to the same eigenpair: keep neither refinement
-    for i in range(k):
-        for j in range(i + 1, k):
-            if keep[i] and keep[j] and abs(s[i] - s[j]) <= 1e-12 * scale and _mac(q[i:i + 1], q[j:j + 1])[0] > 0.99:
-                keep[i] = keep[j] = False
-    s_out = np.where(keep, s, lam)
-    q_out = np.where(keep[:, None], q, vecs)
-    return s_out, q_out, keep
 
 
 def _snap_real(op, s, q, p):
@@ -566,7 +627,7 @@ def _snap_real(op, s, q, p):
         return s, q
     s, q = s.copy(), q.copy()
     for i in range(len(s)):
-        if abs(s[i].imag) > 1e-10 * abs(s[i]):
+        if not np.isfinite(s[i]) or abs(s[i].imag) > 1e-10 * abs(s[i]):
             continue
         partner = np.abs(s - np.conj(s[i])) <= 4.0 * abs(s[i].imag)
         partner[i] = False
@@ -582,9 +643,139 @@ def _snap_real(op, s, q, p):
     return s, q
 
 
-def contour_eigenvalues(op: SplitOperator, region, problem: int = 0,
-                        options: ContourOptions | None = None) -> ContourResult:
+def _refine(op, lam, vecs, p, opt, scale):
+    """Newton's method from each contour eigenpair: ``(s, q, converged, residual)``.
+
+    In a tight cluster several starts may converge to the same eigenpair;
+    then only the one that moved least keeps Newton's result and the others
+    keep their contour values (whose residuals then decide).
+    """
+    k = len(lam)
+    s, q, _, conv, _ = _newton(op, lam.astype(complex), vecs, np.ones(k), np.full(k, p), _normaliser(vecs),
+                               opt.newton_tol, opt.max_newton)
+    conv &= np.isfinite(s) & np.all(np.isfinite(q), axis=1)
+    q = np.where(conv[:, None], q, vecs)
+    q = q / np.linalg.norm(q, axis=1)[:, None]
+    moved = np.abs(s - lam)
+    for i in np.argsort(moved):
+        if not conv[i]:
+            continue
+        for j in range(k):
+            if j != i and conv[j] and moved[j] >= moved[i] and _same(s[i], q[i], s[j], q[j], scale):
+                conv[j] = False
+    s = np.where(conv, s, lam)
+    q = np.where(conv[:, None], q, vecs)
+    s, q = _snap_real(op, s, q, p)
+    res = op.relative_residual(s, q, np.full(k, p))
+    return s, q, conv, res
+
+
+def _same(s1, q1, s2, q2, scale) -> bool:
+    """Two eigenpairs are one: equal eigenvalues (to 1e-10) and parallel eigenvectors (MAC > 0.999)."""
+    return (abs(s1 - s2) <= 1e-10 * max(abs(s1), 1e-6 * scale)
+            and _mac(q1[None, :], q2[None, :])[0] > 0.999)
+
+
+def _distinct(s, q, order, scale):
+    """Indices (in ``order``) of pairs that are not repeats of an earlier one (see :func:`_same`)."""
+    keep = []
+    for i in order:
+        if not any(_same(s[i], q[i], s[j], q[j], scale) for j in keep):
+            keep.append(i)
+    return keep
+
+
+@dataclass
+class _Piece:
+    """Certified eigenpairs of one piece of the region (a leaf of the subdivision)."""
+
+    region: object
+    ap: ArgumentPrinciple
+    rank: int
+    s: np.ndarray
+    q: np.ndarray
+    res: np.ndarray
+    newton: np.ndarray
+    rel: np.ndarray
+
+
+def _split(rect: Rectangle, avoid, real: bool):
+    """Two halves of a rectangle across its longer side, the cut kept away from ``avoid`` (approximate eigenvalues)."""
+    avoid = np.asarray(avoid, dtype=complex)
+    avoid = avoid[np.isfinite(avoid)]
+    across_re = (rect.re1 - rect.re0) >= (rect.im1 - rect.im0)
+    lo, hi = (rect.re0, rect.re1) if across_re else (rect.im0, rect.im1)
+    coords = avoid.real if across_re else avoid.imag
+    if real and not across_re:
+        coords = np.append(coords, 0.0)  # real eigenvalues sit on Im s = 0
+    best, best_d = None, -1.0
+    for f in (0.5, 0.45, 0.55, 0.4, 0.6, 0.35, 0.65, 0.3, 0.7):
+        x = lo + f * (hi - lo)
+        d = float(np.min(np.abs(coords - x))) if len(coords) else math.inf
+        if d >= 0.02 * (hi - lo):
+            best = x
+            break
+        if d > best_d:
+            best, best_d = x, d
+    if across_re:
+        return Rectangle(rect.re0, best, rect.im0, rect.im1), Rectangle(best, rect.re1, rect.im0, rect.im1)
+    return Rectangle(rect.re0, rect.re1, rect.im0, best), Rectangle(rect.re0, rect.re1, best, rect.im1)
+
+
+def _solve(op, region, p, opt, rng, depth, top_scale, first=None, correction=None):
+    """Certified eigenpairs inside ``region``; subdivides a rectangle where Beyn's method falls short."""
+    got = first if first is not None else _beyn(op, region, p, opt, rng, correction)
+    k = got.ap.count
+    N = op.size
+    if k == 0:
+        empty = np.zeros(0)
+        return [_Piece(region, got.ap, 0, empty.astype(complex), np.zeros((0, N), complex), empty,
+                       empty.astype(bool), got.rel)]
+    scale = region.radius
+    sel, s, q, conv, res = [], got.lam, got.vecs, np.zeros(0, bool), np.zeros(0)
+    if got.rank == k:
+        lam, vecs = _zoom(op, got.lam, got.vecs, p, opt, rng, scale, correction)
+        s, q, conv, res = _refine(op, lam, vecs, p, opt, top_scale)
+        inside = region.contains(s, margin=1e-10 * scale)
+        good = inside & (res <= opt.residual_tol)
+        sel = _distinct(s, q, [i for i in np.argsort(res) if good[i]], top_scale)
+        if len(sel) == k:
+            return [_Piece(region, got.ap, k, s[sel], q[sel], res[sel], conv[sel], got.rel)]
+    small = region.radius <= 1e-7 * top_scale
+    if not isinstance(region, Rectangle) or depth >= opt.max_depth or small:
+        if got.rank != k:
+            raise ConvergenceError(
+                f"the contour's rank ({got.rank}; singular values relative to the largest: "
+                f"{', '.join(f'{x:.1e}' for x in got.rel[:k + 3])}) disagrees with the argument principle "
+                f"({k}) in region {region.to_list()}")
+        # best effort: the certified ones, then the rest of the contour's values, flagged
+        rest = [i for i in np.argsort(res) if i not in sel][:k - len(sel)]
+        idx = list(sel) + rest
+        return [_Piece(region, got.ap, k, s[idx], q[idx], res[idx], conv[idx], got.rel)]
+    halves = _split(region, np.concatenate([got.lam, s]), op.real)
+    pieces = []
+    for half in halves:
+        pieces += _solve(op, half, p, opt, rng, depth + 1, top_scale, correction=correction)
+    total = sum(pc.ap.count for pc in pieces)
+    if total != k:
+        raise ConvergenceError(f"the argument principle counts {k} eigenvalues in region {region.to_list()} but "
+                               f"{total} in its parts; an eigenvalue may sit on a cut between them")
+    return pieces
+
+
+def contour_eigenvalues(op: SplitOperator, region, problem: int = 0, options: ContourOptions | None = None,
+                        correction=None) -> ContourResult:
     """Every eigenvalue of ``T(s)`` inside a region, by Beyn's contour-integral method.
+
+    Beyn's method runs on the region's contour; each eigenvalue is refined by
+    Newton's method and certified by its residual.  If the contour's rank
+    disagrees with the argument principle, or fewer distinct certified
+    eigenpairs than the count come out (eigenvalues of very different size
+    share a large region, so the small ones are resolved poorly), a
+    rectangle is cut in two, across its longer side and away from the
+    approximate eigenvalues, and each half is solved again — recursively,
+    until every part is resolved.  The parts' argument-principle counts must
+    add up to the region's.
 
     Parameters
     ----------
@@ -593,10 +784,17 @@ def contour_eigenvalues(op: SplitOperator, region, problem: int = 0,
         the contour: for a problem with fractional powers (``op.real`` false)
         the region must not meet the branch cut ``(−∞, 0]``.
     region : Rectangle or Ellipse
-        In the s-plane, 1/s.
+        In the s-plane, 1/s.  Only rectangles are subdivided.
     problem : int
         Index ``p`` of the problem in the operator's batch.
     options : ContourOptions, optional
+    correction : callable, optional
+        For an operator with poles (a term ``B(s) A`` whose ``B`` has poles):
+        ``correction(s)`` is the logarithmic derivative ``f'/f`` of a scalar
+        function ``f`` vanishing there so that ``f(s) det T(s)`` has no poles
+        inside the region (``T^{-1}`` itself stays holomorphic at such poles,
+        so Beyn's moments need nothing).  The argument principle then counts
+        the zeros of ``f det T``: the eigenvalues.
 
     Returns
     -------
@@ -609,20 +807,24 @@ def contour_eigenvalues(op: SplitOperator, region, problem: int = 0,
         The region meets the branch cut (field ``"region"``).
     ConvergenceError
         The quadrature did not converge (an eigenvalue on or next to the
-        contour), or the contour's rank disagrees with the argument principle.
+        contour), or the contour's rank disagrees with the argument principle
+        in a part that cannot be subdivided further.
     """
     opt = options or ContourOptions()
     _check_region(op, region)
     rng = np.random.default_rng(opt.seed)
-    lam, vecs, rel, rank, ap = _beyn(op, region, problem, opt, rng)
-    scale = region.radius
-    lam, vecs = _zoom(op, lam, vecs, problem, opt, rng, scale)
-    s, q, kept = _refine(op, lam, vecs, problem, opt, scale)
-    s, q = _snap_real(op, s, q, problem)
-    k = len(s)
-    res = op.relative_residual(s, q, np.full(k, problem)) if k else np.zeros(0)
-    inside = region.contains(s, margin=1e-12 * scale) if k else np.zeros(0, bool)
-    order = np.lexsort((s.real, s.imag)) if k else np.zeros(0, int)
+    first = _beyn(op, region, problem, opt, rng, correction)
+    pieces = _solve(op, region, problem, opt, rng, 0, region.radius, first, correction)
+    N = op.size
+    s = np.concatenate([pc.s for pc in pieces]) if pieces else np.zeros(0, complex)
+    q = np.concatenate([pc.q for pc in pieces]) if pieces else np.zeros((0, N), complex)
+    res = np.concatenate([pc.res for pc in pieces]) if pieces else np.zeros(0)
+    conv = np.concatenate([pc.newton for pc in pieces]) if pieces else np.zeros(0, bool)
+    rank = sum(pc.rank for pc in pieces)
+    if len(s) != first.ap.count:  # pragma: no cover - _solve guarantees it
+        raise ConvergenceError(f"{len(s)} eigenvalues found, {first.ap.count} counted")
+    inside = region.contains(s, margin=1e-10 * region.radius)
+    order = np.lexsort((s.real, s.imag))
     cert = (res <= opt.residual_tol) & inside
-    return ContourResult(region, int(problem), s[order], q[order], res[order], kept[order], cert[order],
-                         inside[order], rel, rank, ap, ap.nodes)
+    return ContourResult(region, int(problem), s[order], q[order], res[order], conv[order], cert[order],
+                         inside[order], first.rel, rank, first.ap, first.ap.nodes, len(pieces))
