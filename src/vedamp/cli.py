@@ -93,7 +93,10 @@ def cli():
 @click.option("--region", default=None, metavar="RE0:RE1,IM0:IM1",
               help="With --all: a rectangle of the s-plane in 1/s (default: one holding every finite "
                    "eigenvalue; for fractional orders it must stay above the negative real axis).")
-def modes(model, temperature, fmt, every, region):
+@click.option("--lowest", type=int, default=None, metavar="K",
+              help="Only the K modes continued from the K lowest undamped modes (sparse shift-invert "
+                   "for large models; required above 500 degrees of freedom).")
+def modes(model, temperature, fmt, every, region, lowest):
     """Natural frequencies, damping ratios and sum of drifts of MODEL (a TOML file).
 
     With --all: every eigenvalue in a region, each classified as structural,
@@ -117,7 +120,9 @@ def modes(model, temperature, fmt, every, region):
         click.echo(result.to_json(indent=2) if fmt == "json" else result.table())
         return
     m = _load(model)
-    result = solve(m, _check_temperature(temperature, m))
+    if lowest is not None and not 1 <= lowest <= m.n:
+        raise InputError("--lowest", f"must lie in 1..{m.n}, got {lowest}")
+    result = solve(m, _check_temperature(temperature, m), lowest=lowest)
     if fmt == "json":
         click.echo(result.to_json(indent=2))
     else:

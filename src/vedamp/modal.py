@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConvergenceError
+from .errors import ConvergenceError, InputError
 from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, ContinuationOptions, continuation
 from .response import sum_of_drifts_at
 
@@ -168,8 +168,23 @@ def _normalised(v):
     return v / v[k] if v[k] != 0 else v
 
 
+def residual_scaling(model) -> np.ndarray:
+    """Diagonal scaling ``d = 1/√diag(K)`` under which residuals are measured.
+
+    The degrees of freedom of a finite-element model have different units
+    (translations and rotations): the residual of ``S D(s) S`` with
+    ``S = diag(d)`` does not depend on them.  For a shear frame ``d`` is
+    nearly constant and changes little.
+    """
+    from .structure import is_sparse
+
+    K = model.structure.stiffness
+    diag = K.diagonal() if is_sparse(K) else np.diag(K)
+    return 1.0 / np.sqrt(np.abs(diag))
+
+
 def reduced_residuals(model, s, Q, temperature):
-    """Relative residuals of eq. 10 for structural eigenpairs.
+    """Relative residuals of eq. 10 for structural eigenpairs, after diagonal scaling.
 
     Parameters
     ----------
@@ -183,28 +198,46 @@ def reduced_residuals(model, s, Q, temperature):
     Returns
     -------
     ndarray, shape (B,)
-        ``‖D(s)q‖ / ((|s|²‖M‖ + |s|‖C‖ + ‖K‖ + Σ_g |B_g(s)| ‖E_g E_gᵀ‖ + Σ_l |B_l(s)| ‖A_l‖) ‖q‖)``
-        (Frobenius norms; ``l`` runs over the layers).
+        With ``S = diag(d)`` of :func:`residual_scaling` and ``y = S⁻¹q``:
+        ``‖S D(s) q‖ / ((|s|²‖SMS‖ + |s|‖SCS‖ + ‖SKS‖ + Σ_g |B_g(s)| ‖S E_g E_gᵀ S‖
+        + Σ_l |B_l(s)| ‖S A_l S‖) ‖y‖)`` (Frobenius norms; ``l`` runs over the layers).
     """
+    from .model import _outer
     from .structure import matrix_norm
 
     st = model.structure
-    s = np.asarray(s, dtype=complex)
-    D = model.dynamic_stiffness(s, temperature)
-    scale = np.abs(s) ** 2 * matrix_norm(st.mass) + matrix_norm(st.stiffness)
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    d = residual_scaling(model)
+    sparse = model.sparse
+
+    def scaled_norm(A):
+        if sparse:
+            import scipy.sparse as sp
+
+            S = sp.diags(d)
+            return matrix_norm(S @ sp.csr_matrix(A) @ S)
+        A = np.asarray(A)
+        return float(np.linalg.norm(d[:, None] * A * d[None, :]))
+
+    scale = np.abs(s) ** 2 * scaled_norm(st.mass) + scaled_norm(st.stiffness)
     if st.damping is not None:
-        scale = scale + np.abs(s) * matrix_norm(st.damping)
+        scale = scale + np.abs(s) * scaled_norm(st.damping)
     if temperature is None:
         shifts = np.ones((len(model.dampers) + len(model.layers), len(s)))
     else:
         shifts = model.shift_factors(np.broadcast_to(np.asarray(temperature, dtype=float), s.shape))
     for group, a in zip(model.dampers, shifts):
-        E = group.location(model.n)
-        scale = scale + np.abs(group.network(s, a)) * np.linalg.norm(E @ E.T)
+        scale = scale + np.abs(group.network(s, a)) * scaled_norm(_outer(group.location(model.n), sparse))
     for layer, a in zip(model.layers, shifts[len(model.dampers):]):
-        scale = scale + np.abs(layer.network(s, a)) * matrix_norm(layer.matrix)
-    r = np.linalg.norm(np.einsum("bij,bj->bi", D, Q), axis=1)
-    return r / (scale * np.linalg.norm(Q, axis=1))
+        scale = scale + np.abs(layer.network(s, a)) * scaled_norm(layer.matrix)
+    if sparse:
+        temps = np.broadcast_to(np.asarray(np.nan if temperature is None else temperature, dtype=float), s.shape)
+        r = np.array([np.linalg.norm(d * (model.dynamic_stiffness_sparse(sb, None if temperature is None else tb) @ q))
+                      for sb, tb, q in zip(s, temps, Q)])
+    else:
+        D = model.dynamic_stiffness(s, temperature)
+        r = np.linalg.norm(d[None, :] * np.einsum("bij,bj->bi", D, Q), axis=1)
+    return r / (scale * np.linalg.norm(Q / d[None, :], axis=1))
 
 
 def _mode(number, br, n, residual, omega0):
@@ -222,7 +255,12 @@ def _mode(number, br, n, residual, omega0):
     return Mode(number, s, q, abs(s), -s.real / abs(s), False, residual, (), "", omega0)
 
 
-def modes_at(model, temperatures, options: ContinuationOptions | None = None) -> list[ModalResult]:
+#: Above this many degrees of freedom a sparse model needs ``lowest``.
+ALL_MODES_LIMIT = 500
+
+
+def modes_at(model, temperatures, options: ContinuationOptions | None = None,
+             lowest: int | None = None) -> list[ModalResult]:
     """Modes of ``model`` at several temperatures, solved as one batch.
 
     Parameters
@@ -231,6 +269,10 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None) ->
     temperatures : sequence of float or None
         °C.  ``[None]`` means every material at its reference temperature.
     options : ContinuationOptions, optional
+    lowest : int, optional
+        Continue only the branches of the ``lowest`` lowest undamped modes
+        (all ``n`` by default; required for sparse models with more than
+        :data:`ALL_MODES_LIMIT` degrees of freedom).
 
     Returns
     -------
@@ -253,11 +295,15 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None) ->
     else:
         op_temps = np.asarray(temps, dtype=float)
         n_problems = len(temps)
+    if lowest is None and model.sparse and model.n > ALL_MODES_LIMIT:
+        raise InputError("--lowest", f"the model has {model.n} degrees of freedom: say how many of the lowest "
+                                     f"modes to compute")
     mop = model.operator(op_temps)
-    omega0, phi = model.undamped_modes()
-    n, N = model.n, mop.split.size
+    omega0, phi = model.undamped_modes(lowest)
+    n_dof, N = model.n, mop.split.size
+    n = len(omega0)  # modes per problem
     start_q = np.zeros((n, N), dtype=complex)
-    start_q[:, :n] = phi.T
+    start_q[:, :n_dof] = phi.T
     P = n_problems
     s0 = np.tile(1j * omega0, P)
     q0 = np.tile(start_q, (P, 1))
@@ -274,7 +320,7 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None) ->
                  else [(br.eigenvalue, br.vector)] if br.status == CONVERGED else [])
         for root, vec in pairs:
             points.append(complex(root))
-            vectors.append(vec[:n])
+            vectors.append(vec[:n_dof])
             owner.append(b)
             point_temps.append(temps[b // n])
     residual = [None] * len(branches)
@@ -282,14 +328,15 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None) ->
         T_arg = None if op_temps is None else np.array(point_temps, dtype=float)
         for b, r in zip(owner, reduced_residuals(model, np.array(points), np.array(vectors), T_arg)):
             residual[b] = max(residual[b] or 0.0, float(r))
-    all_modes = [_mode(b % n + 1, br, n, residual[b], float(omega0[b % n])) for b, br in enumerate(branches)]
+    all_modes = [_mode(b % n + 1, br, n_dof, residual[b], float(omega0[b % n])) for b, br in enumerate(branches)]
     omega1 = np.array([all_modes[k * n].omega for k in range(len(temps))])
     sm = sum_of_drifts_at(model, omega1, op_temps)
     return [ModalResult(None if temps[k] is None else float(temps[k]), tuple(all_modes[k * n:(k + 1) * n]),
                         float(sm[k])) for k in range(len(temps))]
 
 
-def modes(model, temperature=None, options: ContinuationOptions | None = None) -> ModalResult:
+def modes(model, temperature=None, options: ContinuationOptions | None = None,
+          lowest: int | None = None) -> ModalResult:
     """Natural frequencies, damping ratios and mode shapes at one temperature.
 
     Parameters
@@ -298,9 +345,11 @@ def modes(model, temperature=None, options: ContinuationOptions | None = None) -
     temperature : float, optional
         °C; the model's default if omitted.
     options : ContinuationOptions, optional
+    lowest : int, optional
+        Only the modes continued from the ``lowest`` lowest undamped modes.
 
     Returns
     -------
     ModalResult
     """
-    return modes_at(model, [model.resolve_temperature(temperature)], options)[0]
+    return modes_at(model, [model.resolve_temperature(temperature)], options, lowest)[0]

@@ -34,7 +34,7 @@ import numpy as np
 from .errors import InputError
 from .nep.split import SplitOperator, Term, monomial
 from .rheology import Network
-from .structure import Structure, as_dense, check_matrix, location_vector
+from .structure import Structure, as_dense, check_matrix, is_sparse, location_vector
 from .temperature import Material
 
 __all__ = ["DamperGroup", "Layer", "Model", "ModelOperator"]
@@ -204,16 +204,42 @@ class Model:
         return self.temperature if temperature is None else temperature
 
     # -- undamped structure --------------------------------------------------
-    def undamped_modes(self):
-        """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes."""
-        if not self._undamped:
-            # K φ = ω² M φ through the Cholesky factor M = L Lᵀ (numpy only: scipy
-            # stays off the command line's import path)
-            L = np.linalg.cholesky(as_dense(self.structure.mass))
-            Linv = np.linalg.inv(L)
-            lam, y = np.linalg.eigh(Linv @ as_dense(self.structure.stiffness) @ Linv.T)
-            self._undamped.append((np.sqrt(lam), Linv.T @ y))
-        return self._undamped[0]
+    @property
+    def sparse(self) -> bool:
+        """True when the structure or a layer holds sparse matrices (sparse solvers are used)."""
+        return self.structure.sparse or any(is_sparse(layer.matrix) for layer in self.layers)
+
+    def undamped_modes(self, count: int | None = None):
+        """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes.
+
+        Parameters
+        ----------
+        count : int, optional
+            How many of the lowest modes; all ``n`` by default.  For sparse
+            structures they come from a sparse shift-invert Lanczos solve
+            (``scipy.sparse.linalg.eigsh`` about σ = 0, one sparse LU of K),
+            never from a dense eigensolver, and ``count`` is required.
+
+        Returns
+        -------
+        omega : ndarray, shape (count,)
+        phi : ndarray, shape (n, count)
+            ``φᵀ M φ = I``.
+        """
+        n = self.n
+        count = n if count is None else int(count)
+        if not 1 <= count <= n:
+            raise InputError("--lowest", f"must lie in 1..{n}, got {count}")
+        key = count if self.structure.sparse else n
+        cached = next((c for k, c in self._undamped if k == key), None)
+        if cached is None:
+            if self.structure.sparse and count < n - 1:
+                cached = _lowest_sparse(self.structure.stiffness, self.structure.mass, count)
+            else:
+                cached = _all_undamped(self.structure.stiffness, self.structure.mass)
+            self._undamped.append((key, cached))
+        omega, phi = cached
+        return omega[:count], phi[:, :count]
 
     # -- transfer functions ----------------------------------------------------
     def shift_factors(self, temperatures) -> np.ndarray:
@@ -270,6 +296,30 @@ class Model:
             D = D + layer.network(s, a)[:, None, None] * as_dense(layer.matrix)
         return D
 
+    def dynamic_stiffness_sparse(self, s: complex, temperature=None):
+        """``D(s)`` at one point as a sparse matrix (csc), for sparse models.
+
+        Parameters
+        ----------
+        s : complex
+        temperature : float, optional
+            °C; the model's default if omitted.
+        """
+        import scipy.sparse as sp
+
+        T = self.resolve_temperature(temperature)
+        st = self.structure
+        s = complex(s)
+        D = sp.csc_matrix(st.mass) * s * s + sp.csc_matrix(st.stiffness)
+        if st.damping is not None:
+            D = D + sp.csc_matrix(st.damping) * s
+        shifts = np.ones((len(self.dampers) + len(self.layers), 1)) if T is None else self.shift_factors([T])
+        for group, a in zip(self.dampers, shifts):
+            D = D + _outer(group.location(self.n), True) * complex(group.network(np.array([s]), a)[0])
+        for layer, a in zip(self.layers, shifts[len(self.dampers):]):
+            D = D + sp.csc_matrix(layer.matrix) * complex(layer.network(np.array([s]), a)[0])
+        return D.tocsc()
+
     # -- eigenproblem ------------------------------------------------------------
     def operator(self, temperatures=None) -> ModelOperator:
         """The split operator of the eigenproblem at one or more temperatures.
@@ -298,15 +348,15 @@ class Model:
         series = [g for g, grp in enumerate(self.dampers) if grp.network.has_poles]
         sizes = {g: len(self.dampers[g].placements) for g in series}
         N = n + sum(sizes.values())
+        sparse = self.sparse
 
-        def pad(A):
-            out = np.zeros((N, N))
-            out[:n, :n] = A
-            return out
+        def embed(A, row=0, col=0):
+            """``A`` placed at (row, col) of an N×N matrix, sparse or dense like the model."""
+            return _embed(A, N, row, col, sparse)
 
-        omega_ref = float(self.undamped_modes()[0][0])
-        terms = [Term(pad(as_dense(st.mass)), monomial(2), False, "mass")]
-        stiff = pad(as_dense(st.stiffness))
+        omega_ref = float(self.undamped_modes(1)[0][0])
+        terms = [Term(embed(st.mass), monomial(2), False, "mass")]
+        stiff = [embed(st.stiffness)]
         internal = []
         row = n
         for g in series:
@@ -317,32 +367,73 @@ class Model:
             n_ref = abs(ref.N[0]) or 1.0
             d_ref = abs(ref.D[0]) or 1.0
             kappa = n_ref / d_ref
-            stiff[:n, row:row + m] = kappa * E
-            lower = np.zeros((N, N))
-            lower[row:row + m, :n] = -E.T
-            ident = np.zeros((N, N))
-            ident[row:row + m, row:row + m] = np.eye(m)
-            terms.append(Term(lower, _network_part(group.network, shifts[g], "N", 1.0 / n_ref), True,
+            stiff.append(embed(kappa * E, 0, row))
+            terms.append(Term(embed(-E.T, row, 0), _network_part(group.network, shifts[g], "N", 1.0 / n_ref), True,
                               f"dampers[{g + 1}] numerator"))
-            terms.append(Term(ident, _network_part(group.network, shifts[g], "D", 1.0 / d_ref), False,
-                              f"dampers[{g + 1}] denominator"))
+            terms.append(Term(embed(np.eye(m), row, row), _network_part(group.network, shifts[g], "D", 1.0 / d_ref),
+                              False, f"dampers[{g + 1}] denominator"))
             internal.append((g, row, m))
             row += m
-        terms.insert(1, Term(stiff, monomial(0), False, "stiffness"))
+        terms.insert(1, Term(sum(stiff[1:], stiff[0]), monomial(0), False, "stiffness"))
         if st.damping is not None:
-            terms.append(Term(pad(as_dense(st.damping)), monomial(1), True, "damping"))
+            terms.append(Term(embed(st.damping), monomial(1), True, "damping"))
         for g, group in enumerate(self.dampers):
             if g in sizes:
                 continue
             E = group.location(n)
-            terms.append(Term(pad(E @ E.T), _network_part(group.network, shifts[g], "N", 1.0), True,
+            terms.append(Term(embed(_outer(E, sparse)), _network_part(group.network, shifts[g], "N", 1.0), True,
                               f"dampers[{g + 1}]"))
         G = len(self.dampers)
         for l, layer in enumerate(self.layers):
-            terms.append(Term(pad(as_dense(layer.matrix)), _layer_function(layer.network, shifts[G + l]), True,
+            terms.append(Term(embed(layer.matrix), _layer_function(layer.network, shifts[G + l]), True,
                               f"layers[{l + 1}]"))
         real = all(item.network.is_real for item in self.dampers + self.layers)
         return ModelOperator(SplitOperator(terms, n_problems=P, real=real), n, tuple(internal))
+
+
+def _outer(E, sparse):
+    """``E Eᵀ`` (sparse for sparse models: E has two entries per column)."""
+    if sparse:
+        import scipy.sparse as sp
+
+        Es = sp.csr_matrix(E)
+        return (Es @ Es.T).tocsr()
+    return E @ E.T
+
+
+def _embed(A, N, row, col, sparse):
+    """An N×N matrix holding ``A`` at offset (row, col)."""
+    if sparse:
+        import scipy.sparse as sp
+
+        A = sp.coo_matrix(A)
+        return sp.csr_matrix((A.data, (A.row + row, A.col + col)), shape=(N, N))
+    A = as_dense(A)
+    out = np.zeros((N, N), dtype=A.dtype if np.iscomplexobj(A) else float)
+    out[row:row + A.shape[0], col:col + A.shape[1]] = A
+    return out
+
+
+def _all_undamped(K, M):
+    """Every eigenpair of ``K φ = ω² M φ``, dense, through the Cholesky factor ``M = L Lᵀ``.
+
+    numpy only, so that scipy stays off the command line's import path.
+    """
+    L = np.linalg.cholesky(as_dense(M))
+    Linv = np.linalg.inv(L)
+    lam, y = np.linalg.eigh(Linv @ as_dense(K) @ Linv.T)
+    return np.sqrt(lam), Linv.T @ y
+
+
+def _lowest_sparse(K, M, count):
+    """The ``count`` lowest eigenpairs of ``K φ = ω² M φ`` by sparse shift-invert Lanczos."""
+    import scipy.sparse.linalg as spla
+
+    lam, phi = spla.eigsh(K.tocsc(), k=count, M=M.tocsc(), sigma=0.0, which="LM")
+    order = np.argsort(lam)
+    lam, phi = lam[order][:count], phi[:, order][:, :count]
+    phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))
+    return np.sqrt(lam), phi
 
 
 def _layer_function(network: Network, shifts: np.ndarray, scale: float = 1.0):

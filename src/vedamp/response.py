@@ -95,6 +95,8 @@ def frequency_response(model, omega, temperature=None, influence=None) -> Freque
     if r.shape != (n,):
         raise InputError("influence", f"must have {n} entries")
     T = model.resolve_temperature(temperature)
+    if model.sparse:
+        return FrequencyResponse(w, _sparse_response(model, w, T, r), T)
     D = model.dynamic_stiffness(1j * w, T)
     rhs = -(model.structure.mass @ r)
     try:
@@ -130,7 +132,27 @@ def sum_of_drifts_at(model, omega, temperature=None, influence=None) -> np.ndarr
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     n = model.n
     r = np.ones(n) if influence is None else np.asarray(influence, dtype=float)
-    D = model.dynamic_stiffness(1j * w, model.resolve_temperature(temperature))
-    rhs = np.broadcast_to(-(model.structure.mass @ r).astype(complex), (len(w), n))
-    H = np.linalg.solve(D, rhs[..., None])[..., 0]
+    T = model.resolve_temperature(temperature)
+    if model.sparse:
+        H = _sparse_response(model, w, T, r)
+    else:
+        D = model.dynamic_stiffness(1j * w, T)
+        rhs = np.broadcast_to(-(model.structure.mass @ r).astype(complex), (len(w), n))
+        H = np.linalg.solve(D, rhs[..., None])[..., 0]
     return np.abs(np.diff(H, axis=1, prepend=0.0)).sum(axis=1)
+
+
+def _sparse_response(model, omega, temperature, influence):
+    """``H(ω)`` of a sparse model, one sparse LU per frequency; shape (W, n)."""
+    import scipy.sparse.linalg as spla
+
+    temps = np.broadcast_to(np.asarray(np.nan if temperature is None else temperature, dtype=float), omega.shape)
+    rhs = -(model.structure.mass @ influence).astype(complex)
+    H = np.zeros((len(omega), model.n), dtype=complex)
+    for i, (w, T) in enumerate(zip(omega, temps)):
+        D = model.dynamic_stiffness_sparse(1j * w, None if temperature is None else T)
+        try:
+            H[i] = spla.splu(D).solve(rhs)
+        except RuntimeError:
+            raise InputError("omega", f"D(iω) is singular at ω = {w:g} rad/s (an undamped resonance)") from None
+    return H
