@@ -29,7 +29,7 @@ from vedamp.nep.contour import (ContourOptions, Ellipse, Rectangle, argument_pri
 from vedamp.nep.split import SplitOperator, Term
 from vedamp.rheology import FM, MODELS, KsB, V
 from vedamp.spectrum import (DAMPER, OVERDAMPED_KIND, STRUCTURAL, _deflated, default_region, eigenvalue_bound,
-                             parse_region, spectra_at, spectrum, track_spectrum)
+                             parse_region, spectra_at, spectrum, track_models, track_spectrum)
 
 from test_cli import assert_user_error, run
 
@@ -301,6 +301,7 @@ def crossing_model():
 def test_tracking_follows_a_genuine_crossing():
     temps = np.arange(0.0, 41.0, 2.0)
     sweep = track_spectrum(crossing_model(), temps)
+    assert sweep.parameter == tuple(temps) and sweep.temperatures == tuple(temps)
     tracks = sweep.of_origin(DAMPER)
     assert len(tracks) == 2 and all(tr.present.all() for tr in tracks)
     by_group = {tr.damper: tr for tr in tracks}
@@ -343,6 +344,19 @@ def test_tracking_damper_pairs_meeting_the_real_axis():
     assert all(tr.present[0] and not tr.present[-1] for tr in tracks if not tr.present.all())
 
 
+def test_tracking_over_a_model_parameter():
+    """Fig. 6/7 of the paper vary the inerter: b1 from 1000 to 6000 kg at 20 °C, damper modes followed."""
+    b1 = np.linspace(1000.0, 6000.0, 11)
+    sweep = track_models([paper_model("KsB", b1=b) for b in b1], b1, "b1", temperature=20.0)
+    assert sweep.name == "b1" and sweep.parameter == tuple(b1) and sweep.temperatures == (20.0,) * 11
+    tracks = sweep.of_origin(DAMPER)
+    assert len(tracks) == 5 and all(tr.present.all() for tr in tracks)
+    # a heavier inerter tunes the dampers lower: every damper mode's frequency falls along its track
+    assert all(np.all(np.diff(tr.values.imag) < 0) for tr in tracks)
+    with pytest.raises(ValueError):
+        track_models([paper_model("KsB")], [1.0, 2.0])
+
+
 # -- the default region ----------------------------------------------------------------------------------------------
 
 
@@ -374,6 +388,19 @@ def test_layer_with_poles():
         assert sp.count + sp.below_axis == sp.argument_principle_count == sp.contour_rank
         assert relative_match(sp.values, exact_in(model, sp.temperature, sp.region)) < REL
         assert len(sp.of_origin(STRUCTURAL)) >= 3
+
+
+def test_sparse_model_is_solved_densely():
+    """A model given with sparse matrices has a sparse operator; the contour solver densifies it."""
+    import scipy.sparse as sps
+
+    dense = paper_model("KsB")
+    st = Structure(sps.csr_matrix(dense.structure.mass), sps.csr_matrix(dense.structure.stiffness))
+    model = Model(st, dense.dampers)
+    assert model.operator([20.0]).split.sparse
+    a, b = spectrum(model, 20.0), spectrum(dense, 20.0)
+    assert [e.kind for e in a.eigenvalues] == [e.kind for e in b.eigenvalues]
+    np.testing.assert_allclose(a.values, b.values, rtol=1e-12)
 
 
 # -- the contour solver on its own -----------------------------------------------------------------------------------
@@ -442,18 +469,23 @@ def test_contour_errors():
 
 
 def test_subdivision_resolves_a_widely_spread_spectrum():
-    """At -10 °C the two-group frame has eigenvalues from 0.03 to 19 000 1/s: the region is cut up.
+    """At -10 °C the two-group frame has eigenvalues from 0.03 to 19 000 1/s.
 
-    Here the companion pencil itself is off by up to 6e-5 on the large real
-    roots; the reduced D(s) shows the contour values are the eigenvalues.
+    Beyn's method alone (no Newton) resolves the small ones poorly on the
+    whole region's contour, so the region is cut up until each part
+    certifies its eigenvalues; with Newton one contour does.  Here the
+    companion pencil itself is off by up to 6e-5 on the large real roots; the
+    reduced D(s) shows the contour values are the eigenvalues.
     """
     model = layout("two groups", 1.0)
-    mop = model.operator([-10.0])
-    op = _deflated(model, mop)
+    op = _deflated(model, model.operator([-10.0]))
     region = default_region(model, -10.0)
-    res = contour_eigenvalues(op, region)
-    assert res.pieces > 1
-    assert res.count == res.rank == res.argument.count and res.certified.all()
+    plain = contour_eigenvalues(op, region, options=ContourOptions(max_newton=0))
+    assert plain.pieces > 1 and not plain.newton.any()
+    assert plain.count == plain.rank == plain.argument.count and plain.certified.all()
+    refined = contour_eigenvalues(op, region)
+    assert refined.certified.all()
+    assert relative_match(plain.eigenvalues, refined.eigenvalues) < 1e-8
     sp = spectrum(model, -10.0)
     assert_singular(model, sp)
     assert np.max(np.abs(sp.values)) > 1e4 and np.min(np.abs(sp.values)) < 0.1

@@ -66,7 +66,9 @@ __all__ = [
     "parse_region",
     "spectrum",
     "spectra_at",
+    "link_spectra",
     "track_spectrum",
+    "track_models",
 ]
 
 STRUCTURAL = "structural"
@@ -172,6 +174,21 @@ def _divided(fn, power):
     return out
 
 
+#: Largest operator (structural plus internal DOFs) the dense contour solver takes.
+MAX_DENSE_SIZE = 2000
+
+
+def _dense(split):
+    """A sparse split operator as a dense one (the contour solver forms ``T(s)^{-1}``)."""
+    if not getattr(split, "sparse", False):
+        return split
+    if split.size > MAX_DENSE_SIZE:
+        raise InputError("model", f"has {split.size} degrees of freedom with the internal ones; the contour "
+                                  f"solver of --all is dense and takes at most {MAX_DENSE_SIZE}")
+    terms = [Term(as_dense(t.matrix), t.function, t.damping, t.name) for t in split.terms]
+    return SplitOperator(terms, n_problems=split.n_problems, real=split.real)
+
+
 def _deflated(model, mop):
     """The model's split operator with the common factor ``s^e`` of a series group's ``N`` and ``D`` removed.
 
@@ -183,7 +200,7 @@ def _deflated(model, mop):
     the rows, which leaves every other eigenvalue and every right eigenvector
     unchanged.
     """
-    split = mop.split
+    split = _dense(mop.split)
     internal_rows = {g: (row, m) for g, row, m in mop.internal}
     powers = {}
     for g, group in enumerate(model.dampers):
@@ -518,7 +535,9 @@ class Eigenvalue:
         Relative residual ``‖T(s)v‖ / (Σ_k |f_k(s)| ‖A_k‖_F ‖v‖)`` of the
         augmented operator.
     certified : bool
-        Residual at most the tolerance and Newton's method converged.
+        Relative residual at most the contour solver's ``residual_tol``
+        (``1e-10`` by default): ``(s, v)`` is an exact eigenpair of an
+        operator within that relative distance of ``T``.
     vector : ndarray of complex, shape (N,)
         Eigenvector of the augmented operator (unit 2-norm): ``n``
         structural displacements, then the scaled internal forces of the
@@ -599,7 +618,7 @@ class Spectrum:
         1/s.
     eigenvalues : tuple of Eigenvalue
         Structural origin first (by mode), then damper origin (by group, then
-        ``Im s``; real roots of smaller magnitude first).
+        ``Im s``; real roots of smaller magnitude first), then layers.
     argument_principle_count : int
         Eigenvalues inside the region's contour by the argument principle,
         including the conjugates below the real axis.
@@ -938,19 +957,29 @@ class Track:
 
 @dataclass(frozen=True)
 class SpectrumSweep:
-    """Spectra at a list of temperatures and the tracks linking them.
+    """Spectra along a sweep and the tracks linking them.
 
     Attributes
     ----------
-    temperatures : tuple of float
-        °C.
+    parameter : tuple
+        The swept values, one per point (temperatures in °C for
+        :func:`track_spectrum`).
     spectra : tuple of Spectrum
     tracks : tuple of Track
+    name : str
+        What was swept (``"temperature"``, or the name given to
+        :func:`track_models`).
     """
 
-    temperatures: tuple
+    parameter: tuple
     spectra: tuple
     tracks: tuple
+    name: str = "temperature"
+
+    @property
+    def temperatures(self) -> tuple:
+        """The spectra's temperatures, °C."""
+        return tuple(sp.temperature for sp in self.spectra)
 
     def of_origin(self, origin: str) -> tuple:
         """Tracks of one origin."""
@@ -970,40 +999,34 @@ def _assign(cost):
     return linear_sum_assignment(cost)
 
 
-def track_spectrum(model, temperatures, region=None, origins=(DAMPER,), min_mac: float = 0.5,
-                   options: ContourOptions | None = None) -> SpectrumSweep:
-    """Follow eigenvalues through a temperature sweep by eigenvector similarity.
+def link_spectra(spectra, origins=(DAMPER,), min_mac: float = 0.5) -> tuple:
+    """Link the eigenvalues of consecutive spectra of a sweep into tracks, by eigenvector similarity.
 
-    At each temperature :func:`spectra_at` gives the classified spectrum;
-    neighbouring points are linked by a one-to-one assignment maximising the
+    Neighbouring points are linked by a one-to-one assignment maximising the
     modal assurance criterion ``MAC(v, w) = |vᴴw|² / (|v|²|w|²)`` of the
-    augmented eigenvectors (structural displacements and damper forces, scaled
-    alike at every temperature), with ``|Δs|`` relative to the region as a
-    small tie-breaker.  Crossing and nearly coincident eigenvalues keep their
-    identity because their eigenvectors differ, whatever their order by
-    frequency.  A link needs ``MAC ≥ min_mac``; an eigenvalue without one
-    starts a new track (for instance the second real root of a pair that has
-    just met the real axis), and a track without one ends.
+    augmented eigenvectors (structural displacements and scaled damper
+    forces), with ``|Δs|`` relative to the region as a small tie-breaker.
+    Crossing and nearly coincident eigenvalues keep their identity because
+    their eigenvectors differ, whatever their order by frequency.  A link
+    needs ``MAC ≥ min_mac``; an eigenvalue without one starts a new track
+    (for instance the second real root of a pair that has just met the real
+    axis), and a track without one ends.
 
     Parameters
     ----------
-    model : Model
-    temperatures : sequence of float
-        °C, in sweep order; closely spaced for reliable links.
-    region : Rectangle, optional
-        As for :func:`spectra_at`.
+    spectra : sequence of Spectrum
+        In sweep order, of models with the same degrees of freedom (and
+        internal ones), closely spaced for reliable links.
     origins : tuple of str
         Which eigenvalues to follow: ``("damper",)`` (default),
-        ``("structural",)`` or both.
+        ``("structural",)``, ``("layer",)`` or several.
     min_mac : float
         Smallest MAC accepted as a link.
-    options : ContourOptions, optional
 
     Returns
     -------
-    SpectrumSweep
+    tuple of Track
     """
-    spectra = spectra_at(model, temperatures, region, options)
     P = len(spectra)
     tracks: list[list] = []          # each: list of (point, entry, mac)
     open_ = {}                      # entry index at the previous point -> track id
@@ -1043,5 +1066,67 @@ def track_spectrum(model, temperatures, region=None, origins=(DAMPER,), min_mac:
         first = spectra[tr[0][0]].eigenvalues[tr[0][1]]
         damper = max(set(groups), key=groups.count) if groups else None
         out.append(Track(first.origin, first.mode, damper, entries, values, macs))
-    return SpectrumSweep(tuple(float(t) if t is not None else None for t in temperatures), tuple(spectra),
-                         tuple(out))
+    return tuple(out)
+
+
+def track_spectrum(model, temperatures, region=None, origins=(DAMPER,), min_mac: float = 0.5,
+                   options: ContourOptions | None = None) -> SpectrumSweep:
+    """Follow eigenvalues (damper modes by default) through a temperature sweep by MAC.
+
+    :func:`spectra_at` gives the classified spectrum at every temperature
+    (one operator, one continuation batch) and :func:`link_spectra` links
+    them.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float
+        °C, in sweep order; closely spaced for reliable links.
+    region : Rectangle, optional
+        As for :func:`spectra_at` (by default each temperature's
+        :func:`default_region`).
+    origins : tuple of str
+        Which eigenvalues to follow, see :func:`link_spectra`.
+    min_mac : float
+        Smallest MAC accepted as a link.
+    options : ContourOptions, optional
+
+    Returns
+    -------
+    SpectrumSweep
+        ``parameter`` holds the temperatures.
+    """
+    spectra = spectra_at(model, temperatures, region, options)
+    return SpectrumSweep(tuple(None if t is None else float(t) for t in temperatures), tuple(spectra),
+                         link_spectra(spectra, origins, min_mac))
+
+
+def track_models(models, parameter, name: str = "parameter", temperature=None, region=None,
+                 origins=(DAMPER,), min_mac: float = 0.5, options: ContourOptions | None = None) -> SpectrumSweep:
+    """Follow eigenvalues through a sweep over models (a parameter varied) by MAC.
+
+    Parameters
+    ----------
+    models : sequence of Model
+        One per point of the sweep, with the same degrees of freedom and
+        damper layout (say, the paper's frame with ``b1`` from 1000 to
+        6000 kg).
+    parameter : sequence
+        The swept values, one per model (for the record).
+    name : str
+        What is swept, for the record (``"b1"``).
+    temperature : float, optional
+        °C, for every model; each model's default if omitted.
+    region, origins, min_mac, options
+        As for :func:`track_spectrum`.
+
+    Returns
+    -------
+    SpectrumSweep
+    """
+    models = list(models)
+    parameter = tuple(parameter)
+    if len(parameter) != len(models):
+        raise ValueError(f"{len(models)} models but {len(parameter)} parameter values")
+    spectra = [spectrum(m, temperature, region, options) for m in models]
+    return SpectrumSweep(parameter, tuple(spectra), link_spectra(spectra, origins, min_mac), name)
