@@ -112,7 +112,9 @@ def modes(model, temperature, fmt, every, region, lowest):
         rect = None if region is None else parse_region(region, "--region")
         m = _load(model)
         try:
-            result = spectrum(m, _check_temperature(temperature, m), rect)
+            if lowest is not None and not 1 <= lowest <= m.n:
+                raise InputError("--lowest", f"must lie in 1..{m.n}, got {lowest}")
+            result = spectrum(m, _check_temperature(temperature, m), rect, lowest=lowest)
         except InputError as err:
             if err.field != "region":
                 raise

@@ -782,7 +782,7 @@ def _attribute(model, mop, s, v, temperature):
     return o.kind, o.index, index, float(w[k] / w.sum())
 
 
-def _classify(model, mop, res: ContourResult, modal, region, temperature, real):
+def _classify(model, mop, res: ContourResult, modal, region, temperature, real, partial=False):
     n = mop.n
     upper = res.eigenvalues.imag >= 0.0
     values, vectors = res.eigenvalues[upper], res.vectors[upper]
@@ -806,6 +806,11 @@ def _classify(model, mop, res: ContourResult, modal, region, temperature, real):
                                       bool(certified[j]), v, n, tuple(roots)))
         else:
             origin, index, idx, share = _attribute(model, mop, s, v, temperature)
+            if partial and not (origin == DAMPER and share >= 0.5):
+                # only the lowest modes were continued: a structural mode above them
+                entries.append(Eigenvalue(s, OVERDAMPED_KIND if is_real else STRUCTURAL, STRUCTURAL, None, None,
+                                          None, internal_total(v), float(resid[j]), bool(certified[j]), v, n, ()))
+                continue
             kind = OVERDAMPED_KIND if is_real else DAMPER
             group = None if index is None or origin != DAMPER else index + 1
             layer = index + 1 if origin == "layer" else None
@@ -836,7 +841,21 @@ def _below_axis(region, real: bool):
     return region
 
 
-def spectra_at(model, temperatures, region=None, options: ContourOptions | None = None) -> list[Spectrum]:
+#: With a region given, models larger than this continue only the undamped modes up to
+#: twice the region's largest |s| (``lowest`` chosen automatically).
+PARTIAL_ABOVE = 100
+
+
+def _lowest_for(model, region) -> int:
+    """How many undamped modes have ω ≤ 2 max|s| of the region (at least 1)."""
+    corners = np.array([complex(region.re0, region.im0), complex(region.re0, region.im1),
+                        complex(region.re1, region.im0), complex(region.re1, region.im1)])
+    omega0 = model.undamped_modes()[0]
+    return max(1, int(np.sum(omega0 <= 2.0 * np.max(np.abs(corners)))))
+
+
+def spectra_at(model, temperatures, region=None, options: ContourOptions | None = None,
+               lowest: int | None = None) -> list[Spectrum]:
     """:func:`spectrum` at several temperatures (one operator and one continuation batch).
 
     Parameters
@@ -848,13 +867,22 @@ def spectra_at(model, temperatures, region=None, options: ContourOptions | None 
         The same region at every temperature; by default
         :func:`default_region` of each temperature.
     options : ContourOptions, optional
+    lowest : int, optional
+        Continue only the ``lowest`` lowest undamped modes to name the
+        structural ones (all by default; with a region and more than
+        :data:`PARTIAL_ABOVE` DOFs, those up to twice the region's largest
+        ``|s|``).  Eigenvalues found above them that no series damper owns
+        are reported as structural without a mode number.
 
     Returns
     -------
     list of Spectrum
     """
     temps, op_temps = _temperature_list(model, temperatures)
-    modal = modes_at(model, temps)
+    if lowest is None and region is not None and model.n > PARTIAL_ABOVE:
+        lowest = _lowest_for(model, region)
+    partial = lowest is not None and lowest < model.n
+    modal = modes_at(model, temps, lowest=lowest)
     mop = model.operator(op_temps)
     split = _deflated(model, mop)
     correction = _pole_correction(model, op_temps)
@@ -863,7 +891,7 @@ def spectra_at(model, temperatures, region=None, options: ContourOptions | None 
         reg = region if region is not None else default_region(model, T, split.real)
         reg = _below_axis(reg, split.real)
         res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
-        entries, below, notes = _classify(model, mop, res, modal[p], reg, T, split.real)
+        entries, below, notes = _classify(model, mop, res, modal[p], reg, T, split.real, partial)
         if len(entries) + below != res.argument.count:  # pragma: no cover - guarded by the contour's own checks
             raise ConvergenceError(f"{len(entries)} + {below} eigenvalues found but the argument principle "
                                    f"counts {res.argument.count}")
@@ -872,7 +900,8 @@ def spectra_at(model, temperatures, region=None, options: ContourOptions | None 
     return out
 
 
-def spectrum(model, temperature=None, region=None, options: ContourOptions | None = None) -> Spectrum:
+def spectrum(model, temperature=None, region=None, options: ContourOptions | None = None,
+             lowest: int | None = None) -> Spectrum:
     """Every eigenvalue with ``Im s ≥ 0`` in a region, classified.
 
     Parameters
@@ -890,6 +919,8 @@ def spectrum(model, temperature=None, region=None, options: ContourOptions | Non
         ``−0.05 (im1 − im0)`` (the region reported is the one used).
     options : ContourOptions, optional
         Quadrature and tolerances of the contour solver.
+    lowest : int, optional
+        See :func:`spectra_at`.
 
     Returns
     -------
@@ -904,7 +935,7 @@ def spectrum(model, temperature=None, region=None, options: ContourOptions | Non
         contour's count disagrees with the argument principle, or a
         structural mode inside the region was not found.
     """
-    return spectra_at(model, [model.resolve_temperature(temperature)], region, options)[0]
+    return spectra_at(model, [model.resolve_temperature(temperature)], region, options, lowest)[0]
 
 
 # -- tracking through a sweep ----------------------------------------------------------------------------------
