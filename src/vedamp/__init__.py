@@ -10,7 +10,9 @@ The pieces, in the order data flows through them:
 - :mod:`vedamp.nep` — continuation solver for split-form nonlinear eigenproblems.
 - :mod:`vedamp.modal` — natural frequencies, damping ratios, mode shapes.
 - :mod:`vedamp.response` — frequency response, drifts, sum of drifts.
-- :mod:`vedamp.modelfile` — TOML model files.
+- :mod:`vedamp.spectrum` — every eigenvalue in a region (contour integrals), classified.
+- :mod:`vedamp.studies`, :mod:`vedamp.paper` — sweeps; the paper's figures.
+- :mod:`vedamp.modelfile` — TOML model files; :mod:`vedamp.generators` — large test frames.
 """
 
 from .errors import ConvergenceError, InputError, VedampError
@@ -23,6 +25,8 @@ from .rheology import parse_network
 from .rheology import K as Kelvin
 from .structure import Structure, shear_frame
 from .temperature import WLF, Material
+from .spectrum import Spectrum, spectra_at, track_spectrum  # vedamp.spectrum.spectrum: one temperature
+from .studies import SweepResult, sweep
 
 __version__ = "0.1.0"
 
@@ -36,4 +40,6 @@ __all__ = [
     "Springpot", "make_model", "FZ", "FM", "parse_network",
     "Structure", "shear_frame",
     "WLF", "Material",
+    "Spectrum", "spectra_at", "track_spectrum",
+    "SweepResult", "sweep",
 ]

@@ -224,8 +224,8 @@ class ContourOptions:
     max_nodes : int
         Quadrature nodes allowed in all (the "quadrature size" limit).
     probes : int or None
-        Columns ``ℓ`` of the probing matrix; ``N`` (the operator's size) by
-        default.
+        Columns ``ℓ`` of the probing matrix; ``min(N, 48)`` by default
+        (``N`` the operator's size).
     rank_tol : float
         Singular values of ``B0`` below ``rank_tol`` times the largest count
         as zero (unless a clear gap of three decades sits at the argument
@@ -349,8 +349,8 @@ class _Nodes:
     trace: list = field(default_factory=list)
 
     def arrays(self):
-        return (np.concatenate(self.z), np.concatenate(self.w), np.concatenate(self.tinv),
-                np.concatenate(self.trace))
+        tinv = np.concatenate(self.tinv) if self.tinv else None
+        return np.concatenate(self.z), np.concatenate(self.w), tinv, np.concatenate(self.trace)
 
 
 def _inverse(op, z, p):
@@ -368,7 +368,7 @@ def _inverse(op, z, p):
     return tinv, np.einsum("bij,bji->b", tinv, dT)
 
 
-def _integrate(op, region, p, opt: ContourOptions, correction=None) -> _Nodes:
+def _integrate(op, region, p, opt: ContourOptions, correction=None, probe=None) -> _Nodes:
     """Adaptive Gauss–Kronrod quadrature of ``T^{-1}`` and ``tr(T^{-1}T')`` along the boundary.
 
     A panel is accepted when the Kronrod and Gauss values of both integrals
@@ -413,21 +413,30 @@ def _integrate(op, region, p, opt: ContourOptions, correction=None) -> _Nodes:
         for k in np.unique(seg):
             rows = seg == k
             z[rows], dz[rows] = segs[k][0](t[rows]), segs[k][1](t[rows])
-        tinv, trace = _inverse(op, z.ravel(), p)
-        if correction is not None:
-            trace = trace + correction(z.ravel())
-        if not (np.all(np.isfinite(tinv)) and np.all(np.isfinite(trace))):
-            bad = z.ravel()[~np.isfinite(trace) | ~np.all(np.isfinite(tinv), axis=(1, 2))][0]
-            raise ConvergenceError(f"T(s) is singular on the contour at s = {bad:.6g}: an eigenvalue lies on "
-                                   "the region's boundary; move its edges")
-        n = tinv.shape[-1]
         half = 0.5 * (b - a)[:, None] * dz / (2j * math.pi)          # (P, 15)
-        tinv = tinv.reshape(P, 15, n, n)
-        trace = trace.reshape(P, 15)
         wk, wg = half * _W15[None, :], half * _G7[None, :]
-        err_t = np.linalg.norm(np.einsum("pk,pkij->pij", wk - wg, tinv), axis=(1, 2))
+        # panels in chunks, so that the inverses in memory at once stay below
+        # about 64 MB whatever the size of the problem; only T^{-1} V is kept
+        n = op.size
+        per = max(1, int(4e6 // (15 * n * n)))
+        err_t, inorm, trace, kept = np.zeros(P), np.zeros((P, 15)), np.zeros((P, 15), dtype=complex), []
+        for lo in range(0, P, per):
+            hi = min(P, lo + per)
+            zc = z[lo:hi].ravel()
+            tinv, tr = _inverse(op, zc, p)
+            if correction is not None:
+                tr = tr + correction(zc)
+            if not (np.all(np.isfinite(tinv)) and np.all(np.isfinite(tr))):
+                bad = zc[~np.isfinite(tr) | ~np.all(np.isfinite(tinv), axis=(1, 2))][0]
+                raise ConvergenceError(f"T(s) is singular on the contour at s = {bad:.6g}: an eigenvalue lies on "
+                                       "the region's boundary; move its edges")
+            tinv = tinv.reshape(hi - lo, 15, n, n)
+            trace[lo:hi] = tr.reshape(hi - lo, 15)
+            err_t[lo:hi] = np.linalg.norm(np.einsum("pk,pkij->pij", (wk - wg)[lo:hi], tinv), axis=(1, 2))
+            inorm[lo:hi] = np.linalg.norm(tinv, axis=(2, 3))
+            kept.append(None if probe is None else tinv @ probe)
+        projected = None if probe is None else np.concatenate(kept)     # (P, 15, N, ℓ)
         err_a = np.abs(np.sum((wk - wg) * trace, axis=1))
-        inorm = np.linalg.norm(tinv, axis=(2, 3))
         arclen = np.sum(np.abs(wk), axis=1) * 2.0 * math.pi
         if scale is None:
             scale = float(np.einsum("pk,pk->", np.abs(wk), inorm))
@@ -444,7 +453,8 @@ def _integrate(op, region, p, opt: ContourOptions, correction=None) -> _Nodes:
         for i in np.nonzero(good)[0]:
             nodes.z.append(z[i])
             nodes.w.append(wk[i])
-            nodes.tinv.append(tinv[i])
+            if projected is not None:
+                nodes.tinv.append(projected[i])
             nodes.trace.append(trace[i])
         pending = []
         for i in np.nonzero(~good)[0]:
@@ -530,6 +540,12 @@ class _Beyn:
     ap: ArgumentPrinciple
 
 
+#: Probing columns of Beyn's method when ``ContourOptions.probes`` is not set
+#: (all of them for problems up to this size); more eigenvalues than columns
+#: take more moments.
+DEFAULT_PROBES = 48
+
+
 def _beyn(op, region, p, opt, rng, correction=None) -> _Beyn:
     """Eigenvalues and eigenvectors inside ``region`` from the contour moments (unrefined).
 
@@ -537,20 +553,19 @@ def _beyn(op, region, p, opt, rng, correction=None) -> _Beyn:
     candidates, for the widest gap in the singular values at the argument
     principle's count ``k``.
     """
-    z, w, tinv, trace = _integrate(op, region, p, opt, correction).arrays()
+    N = op.size
+    ell = min(N, opt.probes or DEFAULT_PROBES)
+    V = rng.standard_normal((N, ell)) + 1j * rng.standard_normal((N, ell))
+    V /= np.linalg.norm(V, axis=0)
+    z, w, X, trace = _integrate(op, region, p, opt, correction, probe=V).arrays()   # X = T^{-1} V: (B, N, ℓ)
     ap_value = complex(np.sum(w * trace))
     ap = ArgumentPrinciple(ap_value, _count(ap_value), len(z))
     k = ap.count
-    N = op.size
-    ell = min(N, opt.probes or N)
     if k == 0:
         return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap)
-    V = rng.standard_normal((N, ell)) + 1j * rng.standard_normal((N, ell))
-    V /= np.linalg.norm(V, axis=0)
     c = complex(getattr(region, "centre", 0.0))
     rho = region.radius
     mu = (z - c) / rho
-    X = tinv @ V                                                        # (B, N, ℓ)
     K0 = max(1, math.ceil((k + 2) / ell))
     powers = (w[None, :] * mu[None, :] ** np.arange(2 * (K0 + 3))[:, None])   # (moments, B)
     moments = list((powers @ X.reshape(len(z), -1)).reshape(-1, N, ell))

@@ -1,0 +1,159 @@
+"""Sparse models end to end: the same answers as dense ones, and checks against independent solvers."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+import vedamp
+from vedamp.cli import main
+from vedamp.generators import plane_frame_model, shear_frame_model
+from vedamp.modal import reduced_residuals
+from vedamp.model import DamperGroup, Model
+from vedamp.modelfile import load_model
+from vedamp.rheology import K as Kelvin
+from vedamp.rheology import KsB
+from vedamp.nep.contour import Rectangle
+from vedamp.spectrum import spectrum
+from vedamp.structure import Structure
+from vedamp.temperature import WLF, Material
+
+DELTANE = Material("deltane350", WLF(6.71, 135.0, 12.0))
+
+
+def dense_copy(model: Model) -> Model:
+    st = model.structure
+    dense = Structure(st.mass.toarray(), st.stiffness.toarray(),
+                      None if st.damping is None else st.damping.toarray(), kind=st.kind)
+    return Model(dense, model.dampers, model.temperature)
+
+
+@pytest.mark.parametrize("alpha", [1.0, 0.5])
+def test_sparse_and_dense_models_agree(alpha):
+    model = shear_frame_model(12, n_dampers=4, network=KsB(4e5, 4e4, 3000.0, alpha), material=DELTANE)
+    assert model.sparse
+    dense = dense_copy(model)
+    for T in (0.0, 30.0):
+        s_sparse = vedamp.modes(model, T, lowest=5).eigenvalues
+        s_dense = vedamp.modes(dense, T).eigenvalues[:5]
+        np.testing.assert_allclose(s_sparse, s_dense, rtol=1e-10)
+    w = np.linspace(1.0, 40.0, 7)
+    np.testing.assert_allclose(vedamp.frequency_response(model, w, 20.0).displacement,
+                               vedamp.frequency_response(dense, w, 20.0).displacement, rtol=1e-9)
+
+
+def test_lowest_undamped_modes_by_shift_invert():
+    model = plane_frame_model(2, 6, n_dampers=3, network=Kelvin(4e5, 4e4, 1.0))
+    omega, phi = model.undamped_modes(6)
+    lam = scipy.linalg.eigh(model.structure.stiffness.toarray(), model.structure.mass.toarray(),
+                            eigvals_only=True)
+    np.testing.assert_allclose(omega, np.sqrt(lam[:6]), rtol=1e-9)
+    np.testing.assert_allclose(phi.T @ (model.structure.mass @ phi), np.eye(6), atol=1e-9)
+
+
+def test_plane_frame_against_state_space_baseline():
+    """α = 1: the lowest modes equal the eigenvalues of the linearised (state-space) pencil."""
+    model = plane_frame_model(3, 20, n_dampers=10, network=Kelvin(4e5, 4e4, 1.0))
+    n = model.n
+    res = vedamp.modes(model, lowest=6)
+    st = model.structure
+    E = sp.csr_matrix(model.dampers[0].location(n))
+    L = E @ E.T
+    Kt = sp.csr_matrix(st.stiffness) + 4e5 * L
+    Ct = 4e4 * L
+    Z, I = sp.csr_matrix((n, n)), sp.identity(n, format="csr")
+    A = sp.bmat([[Z, I], [-Kt, -Ct]], format="csc")
+    B = sp.bmat([[I, Z], [Z, sp.csr_matrix(st.mass)]], format="csc")
+    w = spla.eigs(A, k=16, M=B, sigma=0.0, which="LM", return_eigenvectors=False)
+    w = w[w.imag > 0]
+    for s in res.eigenvalues:
+        assert np.min(np.abs(w - s)) <= 1e-8 * abs(s)
+    assert max(m.residual for m in res.modes) < 1e-12
+
+
+def test_large_sparse_model_needs_lowest(capsys, tmp_path):
+    model = shear_frame_model(600, n_dampers=3, network=KsB(4e5, 4e4, 3000.0, 1.0))
+    with pytest.raises(vedamp.InputError) as err:
+        vedamp.modes(model)
+    assert err.value.field == "--lowest"
+    res = vedamp.modes(model, lowest=3)
+    assert len(res.modes) == 3 and all(m.residual < 1e-12 for m in res.modes)
+
+
+def test_residual_does_not_depend_on_units():
+    """Change the unit of some DOFs (m → mm): eigenvalues and scaled residuals do not change."""
+    model = plane_frame_model(1, 3, n_dampers=2, network=Kelvin(4e5, 4e4, 0.5))
+    dense = dense_copy(model)
+    n = dense.n
+    scale = np.where(np.arange(n) % 3 == 2, 1e3, 1.0)  # rotations in mrad
+    S = np.diag(scale)
+    st = dense.structure
+    other = Model(Structure(S @ st.mass @ S, S @ st.stiffness @ S, None), dense.dampers)
+    # the dampers join horizontal DOFs, which keep their unit
+    a, b = vedamp.modes(dense), vedamp.modes(other)
+    np.testing.assert_allclose(a.eigenvalues, b.eigenvalues, rtol=1e-9)
+    ra = reduced_residuals(dense, a.eigenvalues, a.vectors.T, None)
+    rb = reduced_residuals(other, b.eigenvalues, b.vectors.T, None)
+    assert np.all(ra < 1e-12) and np.all(rb < 1e-12)
+
+
+def sandwich(n):
+    return load_model(str(resources.files("vedamp").joinpath("data", f"sandwich_beam_{n}.toml")))
+
+
+def test_cli_lowest(capsys, tmp_path):
+    status = None
+    with pytest.raises(SystemExit) as exc:
+        main(["example", "--name", "sandwich_beam_168", "-o", str(tmp_path)])
+        raise SystemExit(0)
+    capsys.readouterr()
+    path = tmp_path / "sandwich_beam_168.toml"
+    with pytest.raises(SystemExit) as exc:
+        main(["modes", str(path), "--lowest", "3", "--format", "json"])
+        raise SystemExit(0)
+    out, err = capsys.readouterr()
+    status = exc.value.code or 0
+    assert status == 0 and err == ""
+    import json
+
+    doc = json.loads(out)
+    assert [m["mode"] for m in doc["modes"]] == [1, 2, 3]
+    for bad in ("0", "169"):
+        with pytest.raises(SystemExit) as exc:
+            main(["modes", str(path), "--lowest", bad])
+        out, err = capsys.readouterr()
+        assert exc.value.code == 2 and "--lowest" in err and len(err.strip().splitlines()) == 1
+
+
+def test_sandwich_beam_region_is_certified_and_complete_168():
+    """NLEVP sandwich_beam: the contour solver and the continuation find the same eigenvalues in 200 ≤ Im s ≤ 6000."""
+    model = sandwich(168)
+    spec = spectrum(model, region=Rectangle(-3000.0, 0.0, 200.0, 6000.0))
+    values = np.array([e.value for e in spec.eigenvalues])
+    assert len(values) == spec.argument_principle_count == 4
+    assert all(e.certified and e.residual < 1e-10 for e in spec.eigenvalues)
+    cont = vedamp.modes(model, lowest=6).eigenvalues
+    inside = cont[(cont.imag >= 200) & (cont.imag <= 6000)]
+    assert len(inside) == 4
+    for s in inside:
+        assert np.min(np.abs(values - s)) <= 1e-9 * abs(s)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [168, 840])
+def test_sandwich_beam_full_region(n):
+    """The issue's region, 200 ≤ Im s ≤ 30000, for N = 168 and 840."""
+    model = sandwich(n)
+    spec = spectrum(model, region=Rectangle(-20000.0, 0.0, 200.0, 30000.0))
+    values = np.array([e.value for e in spec.eigenvalues])
+    assert len(values) == spec.argument_principle_count == 10
+    assert all(e.certified for e in spec.eigenvalues)
+    cont = vedamp.modes(model, lowest=12).eigenvalues
+    inside = cont[(cont.imag >= 200) & (cont.imag <= 30000)]
+    for s in inside:
+        assert np.min(np.abs(values - s)) <= 1e-9 * abs(s)
