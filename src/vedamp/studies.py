@@ -440,7 +440,7 @@ def parse_vary(text: str):
     if not name:
         raise InputError("--vary", f"missing parameter name in {text!r}")
     if ":" in spec:
-        from .cli import parse_range
+        from .ranges import parse_range
 
         start, stop, count = parse_range(spec, f"--vary {name}")
         return name, np.linspace(start, stop, count)
