@@ -229,9 +229,11 @@ class Network:
 
     # -- composition sugar ------------------------------------------------
     def __or__(self, other: "Network") -> "Parallel":
+        """``a | b``: ``a`` and ``b`` side by side (:class:`Parallel`), like ``∥``."""
         return Parallel(self, other)
 
     def __add__(self, other: "Network") -> "Series":
+        """``a + b``: ``a`` and ``b`` end to end (:class:`Series`): their displacements add."""
         return Series(self, other)
 
 
