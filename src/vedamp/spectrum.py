@@ -174,17 +174,16 @@ def _divided(fn, power):
     return out
 
 
-#: Largest operator (structural plus internal DOFs) the dense contour solver takes.
+#: Largest sparse operator (structural plus internal DOFs) densified for the contour solver; larger
+#: ones take its sparse path (one sparse LU per quadrature node, memory proportional to the non-zeros).
 MAX_DENSE_SIZE = 2000
 
 
 def _dense(split):
-    """A sparse split operator as a dense one (the contour solver forms ``T(s)^{-1}``)."""
-    if not getattr(split, "sparse", False):
+    """A sparse split operator as a dense one (the contour solver forms ``T(s)^{-1}``), up to
+    :data:`MAX_DENSE_SIZE`; a larger sparse one is returned as it is, for the sparse contour path."""
+    if not getattr(split, "sparse", False) or split.size > MAX_DENSE_SIZE:
         return split
-    if split.size > MAX_DENSE_SIZE:
-        raise InputError("model", f"has {split.size} degrees of freedom with the internal ones; the contour "
-                                  f"solver of --all is dense and takes at most {MAX_DENSE_SIZE}")
     terms = [Term(as_dense(t.matrix), t.function, t.damping, t.name) for t in split.terms]
     return SplitOperator(terms, n_problems=split.n_problems, real=split.real)
 
@@ -219,7 +218,11 @@ def _deflated(model, mop):
         for g, e in powers.items():
             if term.name in (f"dampers[{g + 1}] numerator", f"dampers[{g + 1}] denominator"):
                 row, m = internal_rows[g]
-                rows = np.nonzero(np.any(term.matrix != 0, axis=1))[0]
+                if getattr(split, "sparse", False):
+                    coo = term.matrix.tocoo()
+                    rows = np.unique(coo.row[coo.data != 0])
+                else:
+                    rows = np.nonzero(np.any(term.matrix != 0, axis=1))[0]
                 if len(rows) and (rows.min() < row or rows.max() >= row + m):  # pragma: no cover - layout guard
                     return split
                 new = Term(term.matrix, _divided(term.function, e), term.damping, term.name)
@@ -269,11 +272,19 @@ class _Owner:
     index: int          # 0-based within its kind
     row: int            # row of model.shift_factors
     network: object
-    matrix: np.ndarray  # dense, n x n
+    matrix: np.ndarray  # n x n; dense (a damper group's is sparse beyond MAX_DENSE_SIZE)
 
 
 def _owners(model) -> list:
-    out = [_Owner(DAMPER, g, g, grp.network, grp.location(model.n) @ grp.location(model.n).T)
+    if model.n > MAX_DENSE_SIZE:  # E Eᵀ sparse: no n × n arrays for large models
+        import scipy.sparse as sps
+
+        def outer(E):
+            Es = sps.csr_matrix(E)
+            return (Es @ Es.T).tocsr()
+    else:
+        outer = lambda E: E @ E.T
+    out = [_Owner(DAMPER, g, g, grp.network, outer(grp.location(model.n)))
            for g, grp in enumerate(model.dampers)]
     G = len(model.dampers)
     for l, layer in enumerate(getattr(model, "layers", ())):
@@ -850,8 +861,18 @@ def _lowest_for(model, region) -> int:
     """How many undamped modes have ω ≤ 2 max|s| of the region (at least 1)."""
     corners = np.array([complex(region.re0, region.im0), complex(region.re0, region.im1),
                         complex(region.re1, region.im0), complex(region.re1, region.im1)])
+    bound = 2.0 * np.max(np.abs(corners))
+    if getattr(model.structure, "sparse", False) and model.n > MAX_DENSE_SIZE:
+        # sparse: the lowest modes only (shift-invert Lanczos), doubling until past the bound
+        count = min(8, model.n - 2)
+        while True:
+            omega0 = model.undamped_modes(count)[0]
+            if omega0[-1] > bound or count >= model.n - 2:
+                break
+            count = min(2 * count, model.n - 2)
+        return max(1, int(np.sum(omega0 <= bound)))
     omega0 = model.undamped_modes()[0]
-    return max(1, int(np.sum(omega0 <= 2.0 * np.max(np.abs(corners)))))
+    return max(1, int(np.sum(omega0 <= bound)))
 
 
 def spectra_at(model, temperatures, region=None, options: ContourOptions | None = None,

@@ -40,6 +40,16 @@ the small ones have tiny residues and come out of one contour inaccurately;
 if fewer distinct certified eigenpairs than the count result, a rectangle is
 cut in two and each half solved again, recursively (:func:`contour_eigenvalues`).
 
+A sparse operator (``op.sparse``) is not densified: at each node one sparse
+LU of ``T(s)`` (SuperLU) gives ``X = T^{-1} V`` and ``log det T`` (signs of the
+row and column permutations times the product of ``U``'s diagonal); the count
+is then the winding number of ``det T`` along the contour, its phase unwrapped
+node by node (panels are also halved until the phase moves by at most
+:data:`MAX_PHASE_STEP` between neighbours), the quadrature error is measured on
+``X`` instead of ``T^{-1}``, and the moments are summed as panels are
+accepted, so memory stays of the order of the non-zeros plus ``N ℓ``
+per moment (:func:`_integrate_sparse`).
+
 For a problem with fractional powers (``op.real`` false) ``s^α`` has its branch
 cut on the negative real axis and ``T`` is holomorphic only off ``(−∞, 0]``:
 a region that touches that half-line is rejected with
@@ -49,6 +59,7 @@ a region that touches that half-line is rejected with
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -464,9 +475,218 @@ def _integrate(op, region, p, opt: ContourOptions, correction=None, probe=None) 
     return nodes
 
 
+# -- the sparse path: one sparse LU per node, T^{-1} V and log det T ------------------------------------------
+
+
+def _parity(perm) -> int:
+    """0 for an even permutation (an index array), 1 for an odd one: (N − number of cycles) mod 2.
+
+    Each index is labelled with the smallest index of its cycle by pointer
+    doubling; the cycles are the indices that are their own label.
+    """
+    perm = np.asarray(perm, dtype=np.intp)
+    n = len(perm)
+    label = np.arange(n)
+    jump = perm.copy()
+    for _ in range(max(1, int(n).bit_length())):
+        label = np.minimum(label, label[jump])
+        jump = jump[jump]
+    return int(n - np.count_nonzero(label == np.arange(n))) % 2
+
+
+_PATTERNS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _pattern(op):
+    """The union sparsity pattern of the terms (csc) and each term's values on it, ``(n_terms, nnz)``."""
+    got = _PATTERNS.get(op)
+    if got is None:
+        import scipy.sparse as sp
+
+        union = None
+        for A in op._sparse:
+            Ac = A.tocoo()
+            P = sp.csc_matrix((np.ones(Ac.nnz), (Ac.row, Ac.col)), shape=A.shape)
+            union = P if union is None else union + P
+        union = sp.csc_matrix(union)
+        union.sum_duplicates()
+        union.sort_indices()
+        coo = union.tocoo()
+        index = sp.csc_matrix((np.arange(1, union.nnz + 1, dtype=float), (coo.row, coo.col)), shape=union.shape)
+        values = np.zeros((len(op._sparse), union.nnz), dtype=complex)
+        for k, A in enumerate(op._sparse):
+            Ac = A.tocoo()
+            pos = np.asarray(index[Ac.row, Ac.col]).ravel().astype(int) - 1
+            np.add.at(values[k], pos, Ac.data)
+        got = (union.indices.copy(), union.indptr.copy(), values)
+        _PATTERNS[op] = got
+    return got
+
+
+def _sparse_T(op, z, p):
+    """Sparse ``T(z)`` at ``t = 1``, complex csc (on the terms' union pattern)."""
+    import scipy.sparse as sp
+
+    indices, indptr, values = _pattern(op)
+    f, _ = op.coefficients(np.array([z]), np.array([p]))
+    data = f[0, 0] * values[0]
+    for fk, row in zip(f[0, 1:], values[1:]):  # a loop: a BLAS product this thin is slower
+        data += fk * row
+    return sp.csc_matrix((data, indices, indptr), shape=(op.size, op.size))
+
+
+def _sparse_nodes(op, z, p, V):
+    """``X = T(z)^{-1} V`` (B, N, ℓ) and ``log det T(z)`` (B,) from one sparse LU per point; NaN where singular.
+
+    SuperLU factors ``Pr T Pc = L U`` with ``L`` unit lower triangular, so
+    ``det T = sign(Pr) sign(Pc) Π diag(U)``.
+    """
+    import scipy.sparse.linalg as spla
+
+    X = np.empty((len(z), op.size, V.shape[1]), dtype=complex)
+    logdet = np.empty(len(z), dtype=complex)
+    for i, zi in enumerate(z):
+        try:
+            lu = spla.splu(_sparse_T(op, zi, p))
+        except RuntimeError:  # exactly singular
+            X[i], logdet[i] = np.nan, np.nan
+            continue
+        d = lu.U.diagonal()
+        if not np.all(d != 0):
+            X[i], logdet[i] = np.nan, np.nan
+            continue
+        X[i] = lu.solve(V)
+        logdet[i] = np.sum(np.log(d)) + 1j * math.pi * ((_parity(lu.perm_r) + _parity(lu.perm_c)) % 2)
+    return X, logdet
+
+
+def _wrap(x):
+    """Angles reduced to ``(−π, π]``."""
+    return np.angle(np.exp(1j * x))
+
+
+@dataclass
+class _SparseNodes:
+    """Accepted nodes of the sparse path: points, weights, the correction's values, ``arg det T`` in contour
+    order (``key`` = side + t), and the moments ``Σ w μ^j X`` accumulated panel by panel (``X`` is not kept)."""
+
+    moments: np.ndarray
+    z: list = field(default_factory=list)
+    w: list = field(default_factory=list)
+    trace: list = field(default_factory=list)
+    key: list = field(default_factory=list)
+    phase: list = field(default_factory=list)
+
+    def argument(self) -> ArgumentPrinciple:
+        """Winding number of ``det T`` along the contour (plus the correction's integral)."""
+        key, phase = np.concatenate(self.key), np.concatenate(self.phase)
+        phase = phase[np.argsort(key, kind="stable")]
+        steps = _wrap(np.diff(np.append(phase, phase[0])))
+        if np.max(np.abs(steps)) > 0.5 * math.pi:
+            raise ConvergenceError("arg det T(s) is not resolved along the contour: an eigenvalue lies on or very "
+                                   "close to it; move the region's edges")
+        w, trace = np.concatenate(self.w), np.concatenate(self.trace)
+        value = complex(np.sum(steps) / (2.0 * math.pi) + np.sum(w * trace))
+        return ArgumentPrinciple(value, _count(value), len(w))
+
+
+#: Largest phase increment of det T between neighbouring nodes of an accepted panel (sparse path).
+MAX_PHASE_STEP = 0.25 * math.pi
+
+
+def _integrate_sparse(op, region, p, opt: ContourOptions, correction, probe, n_moments: int) -> _SparseNodes:
+    """The sparse counterpart of :func:`_integrate`: the same adaptive Gauss–Kronrod panels on ``X = T^{-1} V``.
+
+    Panels are taken one at a time (at most 15 solutions ``N × ℓ`` in memory)
+    and the tolerance is ``quad_tol`` of ``∮‖X‖|ds|`` (estimated beforehand
+    with the Gauss nodes of the initial panels); a panel is also halved while
+    ``arg det T`` moves by more than :data:`MAX_PHASE_STEP` between
+    neighbouring nodes, so that the winding number is unwrapped reliably.
+    Beyn's moments of ``μ = (s − c)/ρ`` up to ``n_moments − 1`` are summed
+    over the accepted panels.
+    """
+    segs = region.segments()
+    lengths = []
+    for zf, dzf in segs:
+        t = 0.5 * (_X15 + 1.0)
+        lengths.append(float(np.sum(0.5 * _W15 * np.abs(dzf(t)))))
+    total = sum(lengths)
+    c = complex(getattr(region, "centre", 0.0))
+    rho = region.radius
+    if probe is None:
+        rng = np.random.default_rng(opt.seed)
+        ell = min(op.size, opt.probes or DEFAULT_PROBES)
+        probe = rng.standard_normal((op.size, ell)) + 1j * rng.standard_normal((op.size, ell))
+        probe /= np.linalg.norm(probe, axis=0)
+    pending = []
+    for k, L in enumerate(lengths):
+        m = max(2, int(round(opt.panels * L / total)))
+        edges = np.linspace(0.0, 1.0, m + 1)
+        pending += [(k, a, b, math.inf) for a, b in zip(edges[:-1], edges[1:])]
+
+    def panel(k, a, b):
+        t = 0.5 * (a + b) + 0.5 * (b - a) * _X15
+        z, dz = segs[k][0](t), segs[k][1](t)
+        return t, z, 0.5 * (b - a) * dz / (2j * math.pi)
+
+    gauss = _G7 != 0
+    scale = 0.0
+    for k, a, b, _ in pending:  # ∮‖X‖|ds| from the Gauss nodes of the initial panels
+        t, z, half = panel(k, a, b)
+        X, _ = _sparse_nodes(op, z[gauss], p, probe)
+        xf = X.reshape(len(X), -1).view(float)
+        nx = np.sqrt(np.einsum("ij,ij->i", xf, xf))
+        if np.all(np.isfinite(nx)):
+            scale += float(np.sum(np.abs(half[gauss] * _G7[gauss]) * nx))
+    nodes = _SparseNodes(np.zeros((n_moments, op.size, probe.shape[1]), dtype=complex))
+    powers_of = np.arange(n_moments)[:, None]
+    used = 0
+    while pending:
+        todo, pending = pending, []
+        for k, a, b, parent_t in todo:
+            used += 15
+            if used > opt.max_nodes:
+                z0 = segs[k][0](np.array([0.5 * (a + b)]))[0]
+                raise ConvergenceError(
+                    f"contour quadrature did not converge with {opt.max_nodes} nodes: an eigenvalue lies on or "
+                    f"very close to the contour near s = {z0:.6g}; move the region's edges")
+            t, z, half = panel(k, a, b)
+            wk, wg = half * _W15, half * _G7
+            X, logdet = _sparse_nodes(op, z, p, probe)
+            tr = np.zeros(15, dtype=complex) if correction is None else np.asarray(correction(z), dtype=complex)
+            finite = np.isfinite(logdet) & np.isfinite(tr) & np.all(np.isfinite(X), axis=(1, 2))
+            if not finite.all():
+                raise ConvergenceError(f"T(s) is singular on the contour at s = {z[~finite][0]:.6g}: an eigenvalue "
+                                       "lies on the region's boundary; move its edges")
+            flat_x = X.reshape(15, -1)
+            err_t = float(np.linalg.norm((wk - wg) @ flat_x))
+            xf = flat_x.view(float)
+            xnorm = np.sqrt(np.einsum("ij,ij->i", xf, xf))
+            err_a = abs(np.sum((wk - wg) * tr))
+            share = float(np.sum(np.abs(wk))) * 2.0 * math.pi / total
+            phase = logdet.imag
+            smooth = float(np.max(np.abs(_wrap(np.diff(phase))))) <= MAX_PHASE_STEP
+            count_ok = err_a <= 1e-6 * max(share, 1e-3)
+            good = smooth and count_ok and err_t <= opt.quad_tol * scale * max(share, 1e-6)
+            mass = float(np.sum(np.abs(wk) * xnorm))
+            atr = np.abs(tr)
+            flat = xnorm.max() <= 2.0 * xnorm.min() and atr.max() <= 2.0 * atr.min()
+            good = good or (flat and smooth and count_ok and 0.25 * parent_t <= err_t <= 1e-9 * mass)
+            if good or (b - a) < 1e-12:
+                nodes.z.append(z)
+                nodes.w.append(wk)
+                nodes.trace.append(tr)
+                nodes.key.append(k + t)
+                nodes.phase.append(phase)
+                weights = wk[None, :] * ((z - c) / rho)[None, :] ** powers_of     # (moments, 15)
+                nodes.moments += (weights @ flat_x).reshape(nodes.moments.shape)
+            else:
+                mid = 0.5 * (a + b)
+                pending += [(k, a, mid, 0.5 * err_t), (k, mid, b, 0.5 * err_t)]
+    return nodes
+
+
 def _check_region(op: SplitOperator, region):
-    if getattr(op, "sparse", False):
-        raise TypeError("the contour solver needs a dense split operator (it forms T(s)^{-1} at every node)")
     if not op.real and region.crosses_cut():
         raise InputError("region", "meets the branch cut of s^alpha on the negative real axis (or the branch "
                                    "point s = 0): keep it in Im s > 0 for fractional orders")
@@ -507,6 +727,8 @@ def argument_principle(op: SplitOperator, region, problem: int = 0, options: Con
     """
     opt = options or ContourOptions()
     _check_region(op, region)
+    if getattr(op, "sparse", False):
+        return _integrate_sparse(op, region, problem, opt, correction, None, 1).argument()
     _, w, _, trace = _integrate(op, region, problem, opt, correction).arrays()
     value = complex(np.sum(w * trace))
     return ArgumentPrinciple(value, _count(value), len(w))
@@ -557,22 +779,41 @@ def _beyn(op, region, p, opt, rng, correction=None) -> _Beyn:
     ell = min(N, opt.probes or DEFAULT_PROBES)
     V = rng.standard_normal((N, ell)) + 1j * rng.standard_normal((N, ell))
     V /= np.linalg.norm(V, axis=0)
-    z, w, X, trace = _integrate(op, region, p, opt, correction, probe=V).arrays()   # X = T^{-1} V: (B, N, ℓ)
-    ap_value = complex(np.sum(w * trace))
-    ap = ArgumentPrinciple(ap_value, _count(ap_value), len(z))
-    k = ap.count
-    if k == 0:
-        return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap)
     c = complex(getattr(region, "centre", 0.0))
     rho = region.radius
-    mu = (z - c) / rho
-    K0 = max(1, math.ceil((k + 2) / ell))
-    powers = (w[None, :] * mu[None, :] ** np.arange(2 * (K0 + 3))[:, None])   # (moments, B)
-    moments = list((powers @ X.reshape(len(z), -1)).reshape(-1, N, ell))
+    if getattr(op, "sparse", False):
+        # one sparse LU per node; the moments are summed as panels are accepted
+        nodes = _integrate_sparse(op, region, p, opt, correction, V, 8)
+        ap = nodes.argument()
+        k = ap.count
+        if k == 0:
+            return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap)
+        K0 = max(1, math.ceil((k + 2) / ell))
+        if 2 * (K0 + 3) > len(nodes.moments):  # more eigenvalues than probes: more moments, a second pass
+            nodes = _integrate_sparse(op, region, p, opt, correction, V, 2 * (K0 + 3))
+        moments = list(nodes.moments)
+    else:
+        z, w, X, trace = _integrate(op, region, p, opt, correction, probe=V).arrays()   # X = T^{-1} V: (B, N, ℓ)
+        ap_value = complex(np.sum(w * trace))
+        ap = ArgumentPrinciple(ap_value, _count(ap_value), len(z))
+        k = ap.count
+        if k == 0:
+            return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap)
+        mu = (z - c) / rho
+        K0 = max(1, math.ceil((k + 2) / ell))
+        powers = (w[None, :] * mu[None, :] ** np.arange(2 * (K0 + 3))[:, None])   # (moments, B)
+        moments = list((powers @ X.reshape(len(z), -1)).reshape(-1, N, ell))
     best = None
     for K in range(K0, K0 + 4):
         B0 = np.block([[moments[i + j] for j in range(K)] for i in range(K)])
-        U, sv, Wh = np.linalg.svd(B0, full_matrices=False)
+        if getattr(op, "sparse", False):  # tall and thin (KN × Kℓ): QR first, then the small SVD
+            import scipy.linalg as sla
+
+            Qb, Rb = sla.qr(B0, mode="economic")
+            Ur, sv, Wh = np.linalg.svd(Rb)
+            U = Qb @ Ur
+        else:
+            U, sv, Wh = np.linalg.svd(B0, full_matrices=False)
         rel = sv / sv[0]
         rank = _rank(rel, k, opt.rank_tol)
         gap = rel[k - 1] / max(rel[k], 1e-300) if rank == k else 0.0

@@ -1,0 +1,85 @@
+"""The sparse path of the contour solver: one sparse LU per node, winding number of det T."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import vedamp
+import vedamp.generators
+import vedamp.rheology
+from vedamp import spectrum as S
+from vedamp.nep.contour import ContourOptions, Rectangle, _sparse_nodes, argument_principle, contour_eigenvalues
+from vedamp.nep.split import SplitOperator, Term, monomial
+
+KSB = vedamp.rheology.KsB(4e5, 4e4, 3000.0, 1.0)
+
+
+def test_log_det_and_solve_from_the_sparse_lu():
+    rng = np.random.default_rng(3)
+    n = 40
+    A0 = sp.random(n, n, density=0.1, random_state=4) + sp.diags(rng.standard_normal(n))
+    A1 = sp.random(n, n, density=0.1, random_state=5) + sp.eye(n)
+    op = SplitOperator([Term(A0, monomial(0)), Term(A1, monomial(1))], real=True)
+    z = np.array([0.3 + 1.2j, -2.0 + 0.1j, 1.5 - 0.7j])
+    V = rng.standard_normal((n, 3)) + 0j
+    X, logdet = _sparse_nodes(op, z, 0, V)
+    for i, zi in enumerate(z):
+        T = A0.toarray() + zi * A1.toarray()
+        sign, mod = np.linalg.slogdet(T)
+        assert logdet[i].real == pytest.approx(mod, abs=1e-10)
+        assert abs(np.exp(1j * logdet[i].imag) - sign) < 1e-10
+        np.testing.assert_allclose(X[i], np.linalg.solve(T, V), rtol=1e-10, atol=1e-12)
+
+
+def test_sparse_path_matches_the_dense_one(monkeypatch):
+    """12 storeys: dense contour vs the sparse path forced by MAX_DENSE_SIZE = 0 (mode 2 and the 5 damper modes)."""
+    model = vedamp.generators.shear_frame_model(12, n_dampers=5, network=KSB)
+    region = Rectangle(-8.0, -0.02, 7.5, 12.0)
+    dense = S.spectrum(model, region=region)
+    split = model.operator(None).split
+    assert split.sparse
+    ap_sparse = argument_principle(split, region)
+    ap_dense = argument_principle(S._dense(split), region)
+    assert ap_sparse.count == ap_dense.count == 6
+    monkeypatch.setattr(S, "MAX_DENSE_SIZE", 0)
+    assert S._dense(split) is split
+    sparse = S.spectrum(model, region=region)
+    assert sparse.count == dense.count == sparse.argument_principle_count == sparse.contour_rank == 6
+    assert [e.kind for e in sparse.eigenvalues] == [e.kind for e in dense.eigenvalues]
+    assert sorted(e.kind for e in sparse.eigenvalues).count("damper") == 5
+    assert all(e.certified for e in sparse.eigenvalues)
+    for a, b in zip(sparse.eigenvalues, dense.eigenvalues):
+        assert abs(a.value - b.value) <= 1e-10 * abs(b.value)
+        assert (a.mode, a.damper) == (b.mode, b.damper)
+
+
+@pytest.fixture(scope="module")
+def tall():
+    model = vedamp.generators.shear_frame_model(2500, n_dampers=5, network=KSB)
+    omega, _ = model.undamped_modes(4)
+    region = Rectangle(-0.5 * omega[0], 0.5 * omega[0], 0.5 * omega[0], omega[2] + 0.5 * (omega[3] - omega[2]))
+    return model, region
+
+
+def test_region_solver_beyond_the_dense_limit(tall):
+    model, region = tall
+    split = model.operator(None).split
+    assert split.sparse and split.size > S.MAX_DENSE_SIZE
+    res = S.spectrum(model, region=region, options=ContourOptions(probes=8), lowest=4)
+    assert res.count == res.argument_principle_count == res.contour_rank == 3
+    assert all(e.certified and e.kind == S.STRUCTURAL for e in res.eigenvalues)
+    # independent: continuation from the undamped modes
+    ref = vedamp.modes(model, lowest=4)
+    for e in res.eigenvalues:
+        target = ref.modes[e.mode - 1].eigenvalue
+        assert abs(e.value - target) <= 1e-9 * abs(target)
+    assert [e.mode for e in res.eigenvalues] == [1, 2, 3]
+
+
+def test_sparse_contour_directly(tall):
+    model, region = tall
+    split = model.operator(None).split
+    res = contour_eigenvalues(split, region, options=ContourOptions(probes=8, quad_tol=1e-10))
+    assert res.count == res.rank == res.argument.count == 3
+    assert res.certified.all() and res.newton.all()
+    assert np.all(res.residuals < 1e-14)
