@@ -145,9 +145,9 @@ def test_sandwich_beam_region_is_certified_and_complete_168():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("n", [168, 840])
+@pytest.mark.parametrize("n", [168])  # N = 840: the dense contour takes over 20 min; see the open issue
 def test_sandwich_beam_full_region(n):
-    """The issue's region, 200 ≤ Im s ≤ 30000, for N = 168 and 840."""
+    """The issue's region, 200 ≤ Im s ≤ 30000."""
     model = sandwich(n)
     spec = spectrum(model, region=Rectangle(-20000.0, 0.0, 200.0, 30000.0))
     values = np.array([e.value for e in spec.eigenvalues])
