@@ -59,7 +59,6 @@ a region that touches that half-line is rejected with
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -494,47 +493,6 @@ def _parity(perm) -> int:
     return int(n - np.count_nonzero(label == np.arange(n))) % 2
 
 
-_PATTERNS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def _pattern(op):
-    """The union sparsity pattern of the terms (csc) and each term's values on it, ``(n_terms, nnz)``."""
-    got = _PATTERNS.get(op)
-    if got is None:
-        import scipy.sparse as sp
-
-        union = None
-        for A in op._sparse:
-            Ac = A.tocoo()
-            P = sp.csc_matrix((np.ones(Ac.nnz), (Ac.row, Ac.col)), shape=A.shape)
-            union = P if union is None else union + P
-        union = sp.csc_matrix(union)
-        union.sum_duplicates()
-        union.sort_indices()
-        coo = union.tocoo()
-        index = sp.csc_matrix((np.arange(1, union.nnz + 1, dtype=float), (coo.row, coo.col)), shape=union.shape)
-        values = np.zeros((len(op._sparse), union.nnz), dtype=complex)
-        for k, A in enumerate(op._sparse):
-            Ac = A.tocoo()
-            pos = np.asarray(index[Ac.row, Ac.col]).ravel().astype(int) - 1
-            np.add.at(values[k], pos, Ac.data)
-        got = (union.indices.copy(), union.indptr.copy(), values)
-        _PATTERNS[op] = got
-    return got
-
-
-def _sparse_T(op, z, p):
-    """Sparse ``T(z)`` at ``t = 1``, complex csc (on the terms' union pattern)."""
-    import scipy.sparse as sp
-
-    indices, indptr, values = _pattern(op)
-    f, _ = op.coefficients(np.array([z]), np.array([p]))
-    data = f[0, 0] * values[0]
-    for fk, row in zip(f[0, 1:], values[1:]):  # a loop: a BLAS product this thin is slower
-        data += fk * row
-    return sp.csc_matrix((data, indices, indptr), shape=(op.size, op.size))
-
-
 def _sparse_nodes(op, z, p, V):
     """``X = T(z)^{-1} V`` (B, N, ℓ) and ``log det T(z)`` (B,) from one sparse LU per point; NaN where singular.
 
@@ -547,7 +505,7 @@ def _sparse_nodes(op, z, p, V):
     logdet = np.empty(len(z), dtype=complex)
     for i, zi in enumerate(z):
         try:
-            lu = spla.splu(_sparse_T(op, zi, p))
+            lu = spla.splu(op.sparse_matrix(op.coefficients(np.array([zi]), np.array([p]))[0][0]))
         except RuntimeError:  # exactly singular
             X[i], logdet[i] = np.nan, np.nan
             continue

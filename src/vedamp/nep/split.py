@@ -135,6 +135,7 @@ class SplitOperator:
             import scipy.sparse as sp
 
             self._sparse = [sp.csr_matrix(t.matrix) for t in self.terms]
+            self._pattern = None
             self._real_matrices = not any(np.iscomplexobj(A.data) for A in self._sparse)
             self.norms = np.array([sp.linalg.norm(A, "fro") for A in self._sparse])
             return
@@ -200,23 +201,56 @@ class SplitOperator:
         x, ok = batched_solve(J, rhs)
         return (x[..., 0], x[..., 1], ok) if tangent else (x, None, ok)
 
+    def _union_pattern(self):
+        """The union sparsity pattern of the terms (csc) and each term's values on it, ``(n_terms, nnz)``.
+
+        Built once; afterwards ``Σ_k c_k A_k`` is one product of the
+        coefficients with the value rows, on a fixed pattern.
+        """
+        if self._pattern is None:
+            import scipy.sparse as sp
+
+            union = None
+            for A in self._sparse:
+                Ac = A.tocoo()
+                P = sp.csc_matrix((np.ones(Ac.nnz), (Ac.row, Ac.col)), shape=A.shape)
+                union = P if union is None else union + P
+            union = sp.csc_matrix(union)
+            union.sum_duplicates()
+            union.sort_indices()
+            coo = union.tocoo()
+            index = sp.csc_matrix((np.arange(1, union.nnz + 1, dtype=float), (coo.row, coo.col)), shape=union.shape)
+            values = np.zeros((len(self._sparse), union.nnz), dtype=complex)
+            for k, A in enumerate(self._sparse):
+                Ac = A.tocoo()
+                pos = np.asarray(index[Ac.row, Ac.col]).ravel().astype(int) - 1
+                np.add.at(values[k], pos, Ac.data)
+            self._pattern = (union.indices.copy(), union.indptr.copy(), values)
+        return self._pattern
+
+    def sparse_matrix(self, coef):
+        """``Σ_k coef[k] A_k`` of a sparse operator, complex csc on the terms' union pattern.
+
+        Parameters
+        ----------
+        coef : ndarray, shape (n_terms,)
+        """
+        import scipy.sparse as sp
+
+        indices, indptr, values = self._union_pattern()
+        data = coef[0] * values[0]
+        for ck, row in zip(coef[1:], values[1:]):  # a loop: a BLAS product this thin is slower
+            data = data + ck * row
+        return sp.csc_matrix((data, indices, indptr), shape=(self.size, self.size))
+
     def _sparse_parts(self, s, t, p, q):
         """Sparse ``T`` and the products ``T q, ∂T/∂s q, ∂T/∂t q`` at one point."""
         f, df = self.coefficients(np.array([s]), np.array([p]))
         f, df = f[0], df[0]
         w = np.where(self._damping, t, 1.0)
-        T = None
-        Tq = np.zeros(self.size, dtype=complex)
-        dTq = np.zeros_like(Tq)
-        Ttq = np.zeros_like(Tq)
-        for k, A in enumerate(self._sparse):
-            Aq = A @ q
-            T = w[k] * f[k] * A if T is None else T + w[k] * f[k] * A
-            Tq += w[k] * f[k] * Aq
-            dTq += w[k] * df[k] * Aq
-            if self._damping[k]:
-                Ttq += f[k] * Aq
-        return T, Tq, dTq, Ttq
+        Aq = np.array([A @ q for A in self._sparse])  # (n_terms, N)
+        T = self.sparse_matrix(w * f)
+        return T, (w * f) @ Aq, (w * df) @ Aq, (f * self._damping) @ Aq
 
     def _bordered_solve_sparse(self, s, t, p, q, c, unknown, tangent):
         import scipy.sparse as sp
@@ -229,11 +263,11 @@ class SplitOperator:
         for b in range(B):
             T, Tq, dTq, Ttq = self._sparse_parts(s[b], t[b], p[b], q[b])
             col = dTq if unknown == "s" else Ttq
-            J = sp.bmat([[T, sp.csr_matrix(col[:, None])], [sp.csr_matrix(np.conj(c[b])[None, :]), None]],
+            J = sp.bmat([[T, sp.csc_matrix(col[:, None])], [sp.csc_matrix(np.conj(c[b])[None, :]), None]],
                         format="csc")
             rhs = -np.concatenate([Tq, [np.vdot(c[b], q[b]) - 1.0]])
             try:
-                lu = spla.splu(J.astype(complex))
+                lu = spla.splu(J)
                 x[b] = lu.solve(rhs)
                 if tangent:
                     y[b] = lu.solve(-np.concatenate([Ttq, [0.0]]))
@@ -265,8 +299,8 @@ class SplitOperator:
 
         out = np.zeros((len(s), *rhs.shape), dtype=complex)
         for b in range(len(s)):
-            T, _, _, _ = self._sparse_parts(s[b], 1.0, p[b], np.zeros(self.size, dtype=complex))
-            out[b] = spla.splu(T.tocsc().astype(complex)).solve(np.asarray(rhs, dtype=complex))
+            f, _ = self.coefficients(s[b:b + 1], p[b:b + 1])
+            out[b] = spla.splu(self.sparse_matrix(f[0])).solve(np.asarray(rhs, dtype=complex))
         return out
 
     def matrices(self, s, t, p, which: str = "T dT Tt"):
