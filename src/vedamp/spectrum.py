@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace, field
 
 import numpy as np
 
@@ -186,6 +186,33 @@ def _dense(split):
         return split
     terms = [Term(as_dense(t.matrix), t.function, t.damping, t.name) for t in split.terms]
     return SplitOperator(terms, n_problems=split.n_problems, real=split.real)
+
+
+def _equilibrated(split, n):
+    """For the sparse contour path: ``S T(s) S`` with ``S = diag(1/√|K_ii|)`` on the structural DOFs.
+
+    Finite-element DOFs have different units (diag K spans ten decades in the
+    sandwich beam); scaled, ``T(s)⁻¹V`` weighs them alike, which the
+    quadrature's error test needs.  The eigenvalues do not change; an
+    eigenvector ``ṽ`` of the scaled problem is ``v = S ṽ``.  Dense operators
+    are returned as they are.
+
+    Returns
+    -------
+    (SplitOperator, ndarray or None)
+        The operator to use and ``S``'s diagonal (None when unscaled).
+    """
+    if not getattr(split, "sparse", False):
+        return split, None
+    import scipy.sparse as sp
+
+    stiffness = next(t for t in split.terms if t.name == "stiffness")
+    diag = np.abs(sp.csr_matrix(stiffness.matrix).diagonal())
+    d = np.ones(split.size)
+    d[:n] = 1.0 / np.sqrt(np.where(diag[:n] > 0, diag[:n], 1.0))
+    S = sp.diags(d)
+    terms = [Term(sp.csr_matrix(S @ t.matrix @ S), t.function, t.damping, t.name) for t in split.terms]
+    return SplitOperator(terms, n_problems=split.n_problems, real=split.real), d
 
 
 def _deflated(model, mop):
@@ -906,12 +933,15 @@ def spectra_at(model, temperatures, region=None, options: ContourOptions | None 
     modal = modes_at(model, temps, lowest=lowest)
     mop = model.operator(op_temps)
     split = _deflated(model, mop)
+    split, unscale = _equilibrated(split, mop.n)
     correction = _pole_correction(model, op_temps)
     out = []
     for p, T in enumerate(temps):
         reg = region if region is not None else default_region(model, T, split.real)
         reg = _below_axis(reg, split.real)
         res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
+        if unscale is not None:
+            res = replace(res, vectors=res.vectors * unscale[None, :])
         entries, below, notes = _classify(model, mop, res, modal[p], reg, T, split.real, partial)
         if len(entries) + below != res.argument.count:  # pragma: no cover - guarded by the contour's own checks
             raise ConvergenceError(f"{len(entries)} + {below} eigenvalues found but the argument principle "
