@@ -83,3 +83,24 @@ def test_sparse_contour_directly(tall):
     assert res.count == res.rank == res.argument.count == 3
     assert res.certified.all() and res.newton.all()
     assert np.all(res.residuals < 1e-14)
+
+
+def test_sparse_path_on_the_badly_scaled_sandwich_beam(monkeypatch):
+    """The NLEVP sandwich beam (diag Ke over ten decades) on the sparse path, equilibrated,
+    against the continuation (an independent solver) in 200 ≤ Im s ≤ 6000."""
+    from importlib import resources
+
+    import vedamp.spectrum as spectrum_module
+    from vedamp.modelfile import load_model
+    from vedamp.nep.contour import Rectangle
+
+    monkeypatch.setattr(spectrum_module, "MAX_DENSE_SIZE", 100)
+    model = load_model(str(resources.files("vedamp").joinpath("data", "sandwich_beam_168.toml")))
+    spec = spectrum_module.spectrum(model, region=Rectangle(-3000.0, 0.0, 200.0, 6000.0))
+    values = np.array([e.value for e in spec.eigenvalues])
+    assert len(values) == spec.argument_principle_count == 4
+    assert all(e.certified for e in spec.eigenvalues)
+    cont = vedamp.modes(model, lowest=6).eigenvalues
+    inside = cont[(cont.imag >= 200) & (cont.imag <= 6000)]
+    for s in inside:
+        assert np.min(np.abs(values - s)) <= 1e-9 * abs(s)
