@@ -235,6 +235,8 @@ class SplitOperator:
         ----------
         coef : ndarray, shape (n_terms,)
         """
+        if not self.sparse:
+            raise TypeError("sparse_matrix() is for sparse operators; use matrices()")
         import scipy.sparse as sp
 
         indices, indptr, values = self._union_pattern()
