@@ -368,10 +368,9 @@ class Model:
             d_ref = abs(ref.D[0]) or 1.0
             kappa = n_ref / d_ref
             stiff.append(embed(kappa * E, 0, row))
-            terms.append(Term(embed(-E.T, row, 0), _network_part(group.network, shifts[g], "N", 1.0 / n_ref), True,
-                              f"dampers[{g + 1}] numerator"))
-            terms.append(Term(embed(np.eye(m), row, row), _network_part(group.network, shifts[g], "D", 1.0 / d_ref),
-                              False, f"dampers[{g + 1}] denominator"))
+            numerator, denominator = _series_parts(group.network, shifts[g], 1.0 / n_ref, 1.0 / d_ref)
+            terms.append(Term(embed(-E.T, row, 0), numerator, True, f"dampers[{g + 1}] numerator"))
+            terms.append(Term(embed(np.eye(m), row, row), denominator, False, f"dampers[{g + 1}] denominator"))
             internal.append((g, row, m))
             row += m
         terms.insert(1, Term(sum(stiff[1:], stiff[0]), monomial(0), False, "stiffness"))
@@ -381,7 +380,7 @@ class Model:
             if g in sizes:
                 continue
             E = group.location(n)
-            terms.append(Term(embed(_outer(E, sparse)), _network_part(group.network, shifts[g], "N", 1.0), True,
+            terms.append(Term(embed(_outer(E, sparse)), _numerator(group.network, shifts[g]), True,
                               f"dampers[{g + 1}]"))
         G = len(self.dampers)
         for l, layer in enumerate(self.layers):
@@ -457,29 +456,37 @@ def _layer_function(network: Network, shifts: np.ndarray, scale: float = 1.0):
     return fn
 
 
-def _network_part(network: Network, shifts: np.ndarray, which: str, scale: float):
-    """Scalar function ``scale * N(s)`` or ``scale * D(s)`` of a network, per problem.
-
-    The numerator and denominator terms of one series group are evaluated at
-    the same points one after the other; the last evaluation is kept (with
-    references to its arguments, so identity comparison is safe) and reused.
-    """
+def _numerator(network: Network, shifts: np.ndarray):
+    """Scalar function ``N(s)`` (= ``B(s)``) of a pole-free network, per problem."""
     shifts = np.asarray(shifts, dtype=float)
-    if which == "N" and not network.has_poles:
-        def fn(s, p):
-            n, dn = network.numerator(s, shifts[p])
-            return scale * n, scale * dn
-        return fn
-    memo = network.__dict__.setdefault("_vedamp_last_parts", [None, None, None, None])
 
     def fn(s, p):
-        if memo[0] is s and memo[1] is p and memo[2] is shifts:
-            parts = memo[3]
-        else:
-            parts = network.parts(s, shifts[p])
-            memo[:] = [s, p, shifts, parts]
-        if which == "N":
-            return scale * parts.N, scale * parts.dN
-        return scale * parts.D, scale * parts.dD
+        return network.numerator(s, shifts[p])
 
     return fn
+
+
+def _series_parts(network: Network, shifts: np.ndarray, n_scale: float, d_scale: float):
+    """Scalar functions ``n_scale N(s)`` and ``d_scale D(s)`` of a series group, per problem.
+
+    The two terms are evaluated at the same points one after the other; they
+    share the last evaluation of the network (kept with references to its
+    arguments, so the identity test is safe).
+    """
+    shifts = np.asarray(shifts, dtype=float)
+    last = [None, None, None]  # s, p, Parts
+
+    def parts(s, p):
+        if last[0] is not s or last[1] is not p:
+            last[:] = [s, p, network.parts(s, shifts[p])]
+        return last[2]
+
+    def numerator(s, p):
+        q = parts(s, p)
+        return n_scale * q.N, n_scale * q.dN
+
+    def denominator(s, p):
+        q = parts(s, p)
+        return d_scale * q.D, d_scale * q.dD
+
+    return numerator, denominator

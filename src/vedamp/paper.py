@@ -93,6 +93,21 @@ def _critical(ax):
     ax.axhline(1.0, color="0.5", lw=0.8, ls=":", label="critical damping (γ = 1)")
 
 
+def _damping_panels(result, x, key, values, label, xlabel, log):
+    """γ₁ and γ₂ of a sweep against column ``x``, one line per value of column ``key``."""
+    fig, axes = _pyplot().subplots(1, 2, figsize=(11, 4.2))
+    for i, ax in enumerate(axes, start=1):
+        for value in values:
+            rows = result.column(key) == value
+            plot = ax.semilogy if log else ax.plot
+            plot(result.column(x)[rows], result.column(f"damping_ratio_{i}")[rows], label=label(value))
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
+        ax.grid(True, which="both" if log else "major", alpha=0.3)
+        ax.legend(fontsize="small")
+    return fig
+
+
 def run_paper(output, executor=None, progress=False) -> PaperStudy:
     """Compute the paper's studies and write their figures and data to ``output``.
 
@@ -160,16 +175,8 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
                               ["b1", "temperature", "damping_ratio_1", "damping_ratio_2"],
                               zip(res6.column("dampers[1].b1"), res6.column("temperature"),
                                   res6.column("damping_ratio_1"), res6.column("damping_ratio_2"))))
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for i, ax in enumerate(axes, start=1):
-        for b1 in B1_VALUES:
-            rows = res6.column("dampers[1].b1") == b1
-            ax.semilogy(res6.column("temperature")[rows], res6.column(f"damping_ratio_{i}")[rows],
-                        label=f"$b_1$ = {b1:g} kg")
-        ax.set_xlabel("temperature T [°C]")
-        ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize="small")
+    fig = _damping_panels(res6, "temperature", "dampers[1].b1", B1_VALUES, lambda b1: f"$b_1$ = {b1:g} kg",
+                          "temperature T [°C]", log=True)
     files += _finish(fig, out, "fig6_damping_ratios_b1",
                      r"Figure 6: $\gamma_1$, $\gamma_2$ against temperature for several inertances (KsB)")
 
@@ -179,16 +186,8 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
                               ["alpha", "b1", "damping_ratio_1", "damping_ratio_2"],
                               zip(res7.column("dampers[1].alpha"), res7.column("dampers[1].b1"),
                                   res7.column("damping_ratio_1"), res7.column("damping_ratio_2"))))
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for i, ax in enumerate(axes, start=1):
-        for alpha in ALPHAS:
-            rows = res7.column("dampers[1].alpha") == alpha
-            ax.plot(res7.column("dampers[1].b1")[rows], res7.column(f"damping_ratio_{i}")[rows],
-                    label=rf"$\alpha$ = {alpha:g}")
-        ax.set_xlabel(r"inertance $b_1$ [kg]")
-        ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize="small")
+    fig = _damping_panels(res7, "dampers[1].b1", "dampers[1].alpha", ALPHAS, lambda a: rf"$\alpha$ = {a:g}",
+                          r"inertance $b_1$ [kg]", log=False)
     files += _finish(fig, out, "fig7_damping_ratios_alpha",
                      rf"Figure 7: $\gamma_1$, $\gamma_2$ against inertance for several $\alpha$ "
                      rf"(KsB, T = {T_REFERENCE:g} °C)")
