@@ -42,7 +42,7 @@ B1_RANGE = np.linspace(250.0, 10000.0, 40)
 #: Temperature of figure 7 and of the placement study, °C (the reference temperature).
 T_REFERENCE = 12.0
 
-PARAMETERS_NOTE = ("5 storeys, m = 5000 kg, k = 2600 kN/m; k0 = 400 kN/m, c0 = 40 kN·s/m at 12 °C, "
+PARAMETERS_NOTE = ("unless varied: 5 storeys, m = 5000 kg, k = 2600 kN/m; k0 = 400 kN/m, c0 = 40 kN·s/m at 12 °C, "
                    "b1 = 3000 kg, α = 1; Deltane 350 (C1 = 6.71, C2 = 135)")
 
 
