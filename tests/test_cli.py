@@ -436,5 +436,5 @@ def test_the_cli_does_not_load_the_contour_solver_until_asked():
             "import vedamp\n"
             "assert {'Spectrum', 'spectra_at', 'track_spectrum', 'spectrum'} <= set(dir(vedamp))\n"
             "from vedamp import *\n"
-            "assert spectra_at.__module__ == 'vedamp.spectrum' and vedamp.spectrum.spectrum\n")
+            "assert spectra_at.__module__.startswith('vedamp.spectrum') and vedamp.spectrum.spectrum\n")
     subprocess.run([sys.executable, "-c", code], check=True)

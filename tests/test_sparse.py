@@ -13,7 +13,7 @@ import scipy.sparse.linalg as spla
 import vedamp
 from vedamp.cli import main
 from vedamp.generators import plane_frame_model, shear_frame_model
-from vedamp.modal import reduced_residuals
+from vedamp.assembly import reduced_residuals
 from vedamp.model import DamperGroup, Model
 from vedamp.modelfile import load_model
 from vedamp.rheology import K as Kelvin
@@ -80,7 +80,7 @@ def test_large_sparse_model_needs_lowest(capsys, tmp_path):
     model = shear_frame_model(600, n_dampers=3, network=KsB(4e5, 4e4, 3000.0, 1.0))
     with pytest.raises(vedamp.InputError) as err:
         vedamp.modes(model)
-    assert err.value.field == "--lowest"
+    assert err.value.field == "lowest"
     res = vedamp.modes(model, lowest=3)
     assert len(res.modes) == 3 and all(m.residual < 1e-12 for m in res.modes)
 
@@ -206,7 +206,7 @@ def test_sweep_of_a_large_model_needs_and_takes_lowest(capsys, tmp_path):
     model = sandwich(840)
     with pytest.raises(vedamp.InputError) as exc:
         sweep(model, [20.0])
-    assert exc.value.field == "--lowest"
+    assert exc.value.field == "lowest"
     with pytest.raises(vedamp.InputError):
         sweep(model, [20.0], lowest=841)
     with pytest.raises(SystemExit) as exc:
@@ -290,12 +290,13 @@ def test_sparse_contour_with_more_eigenvalues_than_probes():
 def test_dense_matrices_above_the_limit_take_the_sparse_contour_path():
     """A 150-DOF frame given as dense arrays: same spectrum as the sparse model, through the sparse path,
     and every eigenvalue one of the continuation's."""
-    from vedamp import spectrum as S
+    from vedamp.assembly import contour_operator
 
     model = plane_frame_model(1, 25, n_dampers=5, network=KsB(4e5, 4e4, 3000.0, 0.5))
     dense = dense_copy(model)
     assert not dense.sparse and dense.n == 150
-    assert S._contour_operator(dense.operator(None).split).sparse
+    dense_op = dense.operator(None)
+    assert not dense_op.split.sparse and contour_operator(dense, dense_op)[0].sparse
     omega, _ = model.undamped_modes(4)
     region = Rectangle(-0.5 * omega[2], 0.1 * omega[0], 0.5 * omega[0], 0.5 * (omega[2] + omega[3]))
     a = spectrum(model, region=region)

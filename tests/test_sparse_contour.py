@@ -7,7 +7,9 @@ import scipy.sparse as sp
 import vedamp
 import vedamp.generators
 import vedamp.rheology
+from vedamp import limits
 from vedamp import spectrum as S
+from vedamp.assembly import contour_operator
 from vedamp.nep.contour import ContourOptions, Rectangle, _sparse_nodes, argument_principle, contour_eigenvalues
 from vedamp.nep.split import SplitOperator, Term, monomial
 
@@ -63,10 +65,11 @@ def test_sparse_path_matches_the_dense_one(monkeypatch):
     split = model.operator(None).split
     assert split.sparse
     ap_sparse = argument_principle(split, region)
-    ap_dense = argument_principle(S._contour_operator(split), region)
+    ap_dense = argument_principle(split.with_storage(sparse=False), region)
     assert ap_sparse.count == ap_dense.count == 6
-    monkeypatch.setattr(S, "SPARSE_CONTOUR_ABOVE", 0)
-    assert S._contour_operator(split) is split
+    assert not contour_operator(model, model.operator(None))[0].sparse
+    monkeypatch.setattr(limits, "SPARSE_CONTOUR_ABOVE", 0)
+    assert contour_operator(model, model.operator(None))[0].sparse
     sparse = S.spectrum(model, region=region)
     assert sparse.count == dense.count == sparse.argument_principle_count == sparse.contour_rank == 6
     assert [e.kind for e in sparse.eigenvalues] == [e.kind for e in dense.eigenvalues]
@@ -88,7 +91,7 @@ def tall():
 def test_region_solver_beyond_the_dense_limit(tall):
     model, region = tall
     split = model.operator(None).split
-    assert split.sparse and split.size > S.MAX_DENSE_SIZE
+    assert split.sparse and split.size > limits.DENSE_TERM_LIMIT
     res = S.spectrum(model, region=region, options=ContourOptions(probes=8), lowest=4)
     assert res.count == res.argument_principle_count == res.contour_rank == 3
     assert all(e.certified and e.kind == S.STRUCTURAL for e in res.eigenvalues)
@@ -119,7 +122,7 @@ def test_sparse_path_on_the_badly_scaled_sandwich_beam():
     from vedamp.nep.contour import Rectangle
 
     model = load_model(str(resources.files("vedamp").joinpath("data", "sandwich_beam_168.toml")))
-    assert model.operator(None).split.size > spectrum_module.SPARSE_CONTOUR_ABOVE  # the sparse path by default
+    assert model.operator(None).split.size > limits.SPARSE_CONTOUR_ABOVE  # the sparse path by default
     spec = spectrum_module.spectrum(model, region=Rectangle(-3000.0, 0.0, 200.0, 6000.0))
     values = np.array([e.value for e in spec.eigenvalues])
     assert len(values) == spec.argument_principle_count == 4

@@ -28,7 +28,8 @@ from vedamp.nep.contour import (ContourOptions, Ellipse, Rectangle, argument_pri
                                 contour_eigenvalues)
 from vedamp.nep.split import SplitOperator, Term
 from vedamp.rheology import FM, MODELS, KsB, V
-from vedamp.spectrum import (DAMPER, OVERDAMPED_KIND, STRUCTURAL, _deflated, default_region, eigenvalue_bound,
+from vedamp.assembly import contour_operator
+from vedamp.spectrum import (DAMPER, OVERDAMPED_KIND, STRUCTURAL, default_region, eigenvalue_bound,
                              parse_region, spectra_at, spectrum, track_models, track_spectrum)
 
 from test_cli import assert_user_error, run
@@ -201,7 +202,7 @@ def test_irrational_alpha_count_matches_argument_principle(name, alpha):
     temps = [-10.0, 12.0, 60.0]
     modal = vedamp.modes_at(model, temps)
     mop = model.operator(temps)
-    op = _deflated(model, mop)
+    op = contour_operator(model, mop)[0]
     for p, (sp, res) in enumerate(zip(spectra_at(model, temps), modal)):
         assert sp.count == sp.argument_principle_count == sp.contour_rank and sp.below_axis == 0
         assert all(e.certified for e in sp.eigenvalues)
@@ -478,7 +479,7 @@ def test_subdivision_resolves_a_widely_spread_spectrum():
     reduced D(s) shows the contour values are the eigenvalues.
     """
     model = layout("two groups", 1.0)
-    op = _deflated(model, model.operator([-10.0]))
+    op = contour_operator(model, model.operator([-10.0]))[0]
     region = default_region(model, -10.0)
     plain = contour_eigenvalues(op, region, options=ContourOptions(max_newton=0))
     assert plain.pieces > 1 and not plain.newton.any()
@@ -498,7 +499,7 @@ def test_spurious_zero_of_vsb_is_removed():
     mop = model.operator([20.0])
     near_zero = Rectangle(-1e-3, 1e-3, -1e-3, 1e-3)
     assert argument_principle(mop.split, near_zero).count == 5
-    assert argument_principle(_deflated(model, mop), near_zero).count == 0
+    assert argument_principle(contour_operator(model, mop)[0], near_zero).count == 0
 
 
 # -- region syntax and the command line ------------------------------------------------------------------------

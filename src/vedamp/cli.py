@@ -20,6 +20,19 @@ EXIT_USER_ERROR = 2
 EXIT_SOLVER_ERROR = 1
 
 
+#: Library errors name model fields and arguments; the command line names its options instead.
+OPTION_OF_FIELD = {"lowest": "--lowest", "temperature": "--temperature", "region": "--region", "omega": "--omega"}
+
+
+def _user_message(err: InputError) -> str:
+    """One printable line for a user's mistake, naming the option where the library named an argument."""
+    text = str(err)
+    option = OPTION_OF_FIELD.get(err.field)
+    if option is not None:
+        text = f"{option}: {err.message}"
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def _fail(message: str, status: int):
     click.echo(f"vedamp: error: {message}", err=True)
     sys.exit(status)
@@ -296,7 +309,7 @@ def main(argv=None):
     except click.ClickException as err:
         _fail(" ".join(err.format_message().split()), err.exit_code or EXIT_USER_ERROR)
     except InputError as err:  # one line, even if a key in the file holds a newline
-        _fail("".join(c if c.isprintable() else repr(c)[1:-1] for c in str(err)), EXIT_USER_ERROR)
+        _fail(_user_message(err), EXIT_USER_ERROR)
     except ConvergenceError as err:
         _fail(f"solver did not converge: {err}", EXIT_SOLVER_ERROR)
     except BrokenPipeError:  # pragma: no cover - e.g. `vedamp frf ... | head`

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .assembly import model_terms
 from .nep.linearization import polynomial_eigenvalues
 from .structure import as_dense
 
@@ -97,27 +98,27 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
     q = _common_q(model) if q is None else int(q)
     n = model.n
     shifts = model.shift_factors(None if T is None else [T])[:, 0]
-    G = len(model.dampers)
+    terms = model_terms(model, sparse=False)
     polys = []
-    for item, a in zip(model.dampers + model.layers, shifts):
-        num, den = item.network.shifted(a).polynomial(q)
+    for term in terms:
+        num, den = term.network.shifted(shifts[term.row]).polynomial(q)
         num, den = np.asarray(num, float), np.asarray(den, float)
-        if item.network.has_poles:
+        if term.network.has_poles:
             num, den = _strip_common_power(num, den)
         polys.append((num, den))
     # internal variables: one per damper of a series group, one per nonzero
     # eigenvalue of the matrix of a layer with poles
-    blocks = []  # (index into polys, U (n x r), S U^T (r x n))
-    for g, group in enumerate(model.dampers):
-        if group.network.has_poles:
-            E = group.location(n)
-            blocks.append((g, E, E.T))
-    for l, layer in enumerate(model.layers):
-        if layer.network.has_poles:
-            lam, V = np.linalg.eigh(as_dense(layer.matrix))
+    blocks = []  # (index into terms, U (n x r), S U^T (r x n))
+    for k, term in enumerate(terms):
+        if not term.network.has_poles:
+            continue
+        if term.kind == "damper":
+            blocks.append((k, term.location, term.location.T))
+        else:
+            lam, V = np.linalg.eigh(as_dense(term.matrix))
             keep = np.abs(lam) > 1e-12 * max(np.max(np.abs(lam)), 1e-300)
             U = V[:, keep] * np.sqrt(np.abs(lam[keep]))
-            blocks.append((G + l, U, np.sign(lam[keep])[:, None] * U.T))
+            blocks.append((k, U, np.sign(lam[keep])[:, None] * U.T))
     N = n + sum(U.shape[1] for _, U, _ in blocks)
     degree = max([2 * q] + [max(len(nm), len(dn)) - 1 for nm, dn in polys])
     A = [np.zeros((N, N)) for _ in range(degree + 1)]
@@ -144,17 +145,12 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
         for j, c in enumerate(den):
             A[j][row:row + m, row:row + m] += (c / d_ref) * np.eye(m)
         row += m
-    for k, item in enumerate(model.dampers + model.layers):
+    for k, term in enumerate(terms):
         if k in with_block:
             continue
-        if k < G:
-            E = item.location(n)
-            L = E @ E.T
-        else:
-            L = as_dense(item.matrix)
         num, den = polys[k]
         for j, c in enumerate(num / den[0]):  # networks without poles have D = 1
-            A[j][:n, :n] += c * L
+            A[j][:n, :n] += c * as_dense(term.matrix)
     zeta, V = polynomial_eigenvalues([a * rho**k for k, a in enumerate(A)], vectors=True)
     z = rho * zeta
     scale = max(np.max(np.abs(z)), 1.0) if len(z) else 1.0

@@ -23,6 +23,8 @@ import numpy as np
 
 from .errors import ConvergenceError, InputError
 from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, ContinuationOptions, continuation
+from . import limits
+from .assembly import reduced_residuals
 from .response import sum_of_drifts_at
 
 __all__ = ["Mode", "ModalResult", "modes", "modes_at"]
@@ -168,78 +170,6 @@ def _normalised(v):
     return v / v[k] if v[k] != 0 else v
 
 
-def residual_scaling(model) -> np.ndarray:
-    """Diagonal scaling ``d = 1/√diag(K)`` under which residuals are measured.
-
-    The degrees of freedom of a finite-element model have different units
-    (translations and rotations): the residual of ``S D(s) S`` with
-    ``S = diag(d)`` does not depend on them.  For a shear frame ``d`` is
-    nearly constant and changes little.
-    """
-    from .structure import is_sparse
-
-    K = model.structure.stiffness
-    diag = K.diagonal() if is_sparse(K) else np.diag(K)
-    return 1.0 / np.sqrt(np.abs(diag))
-
-
-def reduced_residuals(model, s, Q, temperature):
-    """Relative residuals of eq. 10 for structural eigenpairs, after diagonal scaling.
-
-    Parameters
-    ----------
-    model : Model
-    s : ndarray of complex, shape (B,)
-    Q : ndarray of complex, shape (B, n)
-        Structural parts of the eigenvectors.
-    temperature : float, array_like of shape (B,), or None
-        °C, one for all pairs or one per pair.
-
-    Returns
-    -------
-    ndarray, shape (B,)
-        With ``S = diag(d)`` of :func:`residual_scaling` and ``y = S⁻¹q``:
-        ``‖S D(s) q‖ / ((|s|²‖SMS‖ + |s|‖SCS‖ + ‖SKS‖ + Σ_g |B_g(s)| ‖S E_g E_gᵀ S‖
-        + Σ_l |B_l(s)| ‖S A_l S‖) ‖y‖)`` (Frobenius norms; ``l`` runs over the layers).
-    """
-    from .model import _outer
-    from .structure import matrix_norm
-
-    st = model.structure
-    s = np.atleast_1d(np.asarray(s, dtype=complex))
-    d = residual_scaling(model)
-    sparse = model.sparse
-
-    def scaled_norm(A):
-        if sparse:
-            import scipy.sparse as sp
-
-            S = sp.diags(d)
-            return matrix_norm(S @ sp.csr_matrix(A) @ S)
-        A = np.asarray(A)
-        return float(np.linalg.norm(d[:, None] * A * d[None, :]))
-
-    scale = np.abs(s) ** 2 * scaled_norm(st.mass) + scaled_norm(st.stiffness)
-    if st.damping is not None:
-        scale = scale + np.abs(s) * scaled_norm(st.damping)
-    if temperature is None:
-        shifts = np.ones((len(model.dampers) + len(model.layers), len(s)))
-    else:
-        shifts = model.shift_factors(np.broadcast_to(np.asarray(temperature, dtype=float), s.shape))
-    for group, a in zip(model.dampers, shifts):
-        scale = scale + np.abs(group.network(s, a)) * scaled_norm(_outer(group.location(model.n), sparse))
-    for layer, a in zip(model.layers, shifts[len(model.dampers):]):
-        scale = scale + np.abs(layer.network(s, a)) * scaled_norm(layer.matrix)
-    if sparse:
-        temps = np.broadcast_to(np.asarray(np.nan if temperature is None else temperature, dtype=float), s.shape)
-        r = np.array([np.linalg.norm(d * (model.dynamic_stiffness_sparse(sb, None if temperature is None else tb) @ q))
-                      for sb, tb, q in zip(s, temps, Q)])
-    else:
-        D = model.dynamic_stiffness(s, temperature)
-        r = np.linalg.norm(d[None, :] * np.einsum("bij,bj->bi", D, Q), axis=1)
-    return r / (scale * np.linalg.norm(Q / d[None, :], axis=1))
-
-
 def _mode(number, br, n, residual, omega0):
     """One Mode from the end of its continuation branch."""
     q = _normalised(br.vector[:n])
@@ -255,10 +185,6 @@ def _mode(number, br, n, residual, omega0):
     return Mode(number, s, q, abs(s), -s.real / abs(s), False, residual, (), "", omega0)
 
 
-#: Above this many degrees of freedom a sparse model needs ``lowest``.
-ALL_MODES_LIMIT = 500
-
-
 def mode_count(model, lowest: int | None = None) -> int:
     """How many modes :func:`modes_at` computes with ``lowest``: ``lowest`` checked, or all ``n``.
 
@@ -266,16 +192,16 @@ def mode_count(model, lowest: int | None = None) -> int:
     ------
     InputError
         ``--lowest`` out of ``1..n``, or missing for a sparse model above
-        :data:`ALL_MODES_LIMIT` degrees of freedom.
+        :data:`vedamp.limits.ALL_MODES_LIMIT` degrees of freedom.
     """
     n = model.n
     if lowest is None:
-        if model.sparse and n > ALL_MODES_LIMIT:
-            raise InputError("--lowest", f"the model has {n} degrees of freedom: say how many of the lowest "
+        if model.sparse and n > limits.ALL_MODES_LIMIT:
+            raise InputError("lowest", f"the model has {n} degrees of freedom: say how many of the lowest "
                                          "modes to compute")
         return n
     if isinstance(lowest, bool) or not isinstance(lowest, (int, np.integer)) or not 1 <= lowest <= n:
-        raise InputError("--lowest", f"must lie in 1..{n}, got {lowest}")
+        raise InputError("lowest", f"must lie in 1..{n}, got {lowest}")
     return int(lowest)
 
 
@@ -292,7 +218,7 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None,
     lowest : int, optional
         Continue only the branches of the ``lowest`` lowest undamped modes
         (all ``n`` by default; required for sparse models with more than
-        :data:`ALL_MODES_LIMIT` degrees of freedom).
+        :data:`vedamp.limits.ALL_MODES_LIMIT` degrees of freedom).
 
     Returns
     -------

@@ -1,28 +1,18 @@
-"""A structure with damper groups and materials, and its operator ``D(s)``.
+"""A structure with damper groups, layers and materials: the model as data.
 
 The dynamic stiffness of the damped structure (eq. 10, 13) is::
 
-    D(s) = s² M + s C + K + Σ_g B_g(s; T) E_g E_gᵀ
+    D(s) = s² M + s C + K + Σ_g B_g(s; T) E_g E_gᵀ + Σ_l B_l(s; T) A_l
 
 where group ``g`` holds identical dampers (one network ``B_g``) whose location
-vectors are the columns of ``E_g``, so that ``Σ_r L_r = E_g E_gᵀ``.
+vectors are the columns of ``E_g``, so that ``Σ_r L_r = E_g E_gᵀ``, and a
+viscoelastic *layer* (:class:`Layer`) adds ``B_l(s; T) A_l`` with a given
+matrix ``A_l`` (the stiffness pattern of a distributed VE material).
 
-For eigenvalues, a group whose network has poles (a series link: VsB, KsB …)
-gets internal degrees of freedom ``y = (N_g/D_g) E_gᵀ q``, one per damper,
-giving a pole-free operator of size ``n + m``::
-
-    [ s²M + sC + K     κ E_g        ] [q]
-    [ −N_g(s) E_gᵀ     D_g(s) κ I   ] [ỹ] = 0
-
-(rows of the second block scaled to order one).  Its eigenvalues are those of
-``D(s)`` and, in addition, the damper's own modes; at homotopy parameter 0 its
-structural eigenvectors are ``(φ_j, 0)``.
-
-A viscoelastic *layer* (:class:`Layer`) adds ``B_l(s; T) A_l`` to ``D(s)``
-with a given matrix ``A_l`` (the stiffness pattern of a distributed VE
-material, dense or sparse) and any network ``B_l``.  ``A_l`` is not rank one,
-so a layer gets no internal degrees of freedom: its term is ``B_l(s) A_l``
-itself, ``N_l/D_l`` evaluated directly.
+A :class:`Model` holds the data; :mod:`vedamp.assembly` turns it into
+operators (``D(s)``, the pole-free augmented operator with one internal degree
+of freedom per damper of a series group, residual scalings).  The methods
+:meth:`Model.dynamic_stiffness` and :meth:`Model.operator` are shortcuts to it.
 """
 
 from __future__ import annotations
@@ -32,12 +22,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .errors import InputError
-from .nep.split import SplitOperator, Term, monomial
 from .rheology import Network
 from .structure import Structure, as_dense, check_matrix, is_sparse, location_vector
 from .temperature import Material
 
-__all__ = ["DamperGroup", "Layer", "Model", "ModelOperator"]
+__all__ = ["DamperGroup", "Layer", "Model"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,27 +119,6 @@ class Layer:
         return self.material.shift_factor(temperature)
 
 
-@dataclass(frozen=True)
-class ModelOperator:
-    """The eigenproblem of a model at a batch of temperatures.
-
-    Attributes
-    ----------
-    split : SplitOperator
-        The (augmented) operator, one problem per temperature.
-    n : int
-        Structural degrees of freedom; the first ``n`` components of an
-        eigenvector of ``split``.
-    internal : tuple of (int, int, int)
-        ``(group index, first row, number of rows)`` of each block of internal
-        damper degrees of freedom.
-    """
-
-    split: SplitOperator
-    n: int
-    internal: tuple
-
-
 @dataclass(frozen=True, eq=False)
 class Model:
     """A structure, its damper groups and layers, and a default analysis temperature.
@@ -229,7 +197,7 @@ class Model:
         n = self.n
         count = n if count is None else int(count)
         if not 1 <= count <= n:
-            raise InputError("--lowest", f"must lie in 1..{n}, got {count}")
+            raise InputError("lowest", f"must lie in 1..{n}, got {count}")
         key = count if self.structure.sparse else n
         cached = next((c for k, c in self._undamped if k == key), None)
         if cached is None:
@@ -263,154 +231,22 @@ class Model:
         return np.array(rows).reshape(len(owners), -1)
 
     def dynamic_stiffness(self, s, temperature=None) -> np.ndarray:
-        """``D(s)`` of eq. 13 at points ``s`` (reduced: no internal DOFs), layers included.
+        """``D(s)`` of eq. 13 at points ``s``, dense: :func:`vedamp.assembly.dynamic_stiffness`."""
+        from .assembly import dynamic_stiffness
 
-        ``s²M + sC + K + Σ_g B_g(s) E_g E_gᵀ + Σ_l B_l(s) A_l``, dense (sparse
-        matrices are densified with :func:`~vedamp.structure.as_dense`).
-
-        Parameters
-        ----------
-        s : array_like of complex, shape (W,)
-        temperature : float or array_like of shape (W,), optional
-            °C, one for all points or one per point; the model's default if
-            omitted.
-
-        Returns
-        -------
-        ndarray, shape (W, n, n)
-        """
-        T = self.resolve_temperature(temperature)
-        s = np.atleast_1d(np.asarray(s, dtype=complex))
-        st = self.structure
-        D = (s**2)[:, None, None] * as_dense(st.mass) + as_dense(st.stiffness)[None, :, :]
-        if st.damping is not None:
-            D = D + s[:, None, None] * as_dense(st.damping)
-        if T is None:
-            shifts = np.ones((len(self.dampers) + len(self.layers), 1))
-        else:
-            shifts = self.shift_factors(np.broadcast_to(np.asarray(T, dtype=float), s.shape))
-        for group, a in zip(self.dampers, shifts):
-            E = group.location(self.n)
-            D = D + group.network(s, a)[:, None, None] * (E @ E.T)
-        for layer, a in zip(self.layers, shifts[len(self.dampers):]):
-            D = D + layer.network(s, a)[:, None, None] * as_dense(layer.matrix)
-        return D
+        return dynamic_stiffness(self, s, temperature)
 
     def dynamic_stiffness_sparse(self, s: complex, temperature=None):
-        """``D(s)`` at one point as a sparse matrix (csc), for sparse models.
+        """``D(s)`` at one point, sparse (csc): :func:`vedamp.assembly.dynamic_stiffness_sparse`."""
+        from .assembly import dynamic_stiffness_sparse
 
-        Parameters
-        ----------
-        s : complex
-        temperature : float, optional
-            °C; the model's default if omitted.
-        """
-        import scipy.sparse as sp
+        return dynamic_stiffness_sparse(self, s, temperature)
 
-        T = self.resolve_temperature(temperature)
-        st = self.structure
-        s = complex(s)
-        D = sp.csc_matrix(st.mass) * s * s + sp.csc_matrix(st.stiffness)
-        if st.damping is not None:
-            D = D + sp.csc_matrix(st.damping) * s
-        shifts = np.ones((len(self.dampers) + len(self.layers), 1)) if T is None else self.shift_factors([T])
-        for group, a in zip(self.dampers, shifts):
-            D = D + _outer(group.location(self.n), True) * complex(group.network(np.array([s]), a)[0])
-        for layer, a in zip(self.layers, shifts[len(self.dampers):]):
-            D = D + sp.csc_matrix(layer.matrix) * complex(layer.network(np.array([s]), a)[0])
-        return D.tocsc()
+    def operator(self, temperatures=None):
+        """The eigenproblem's split operator: :func:`vedamp.assembly.operator`."""
+        from .assembly import operator
 
-    # -- eigenproblem ------------------------------------------------------------
-    def operator(self, temperatures=None) -> ModelOperator:
-        """The split operator of the eigenproblem at one or more temperatures.
-
-        Parameters
-        ----------
-        temperatures : float or sequence of float, optional
-            °C; problem ``p`` of the operator is ``temperatures[p]``.  The
-            model's default temperature if omitted.
-
-        Notes
-        -----
-        Terms: mass, stiffness (with the couplings of the internal DOFs),
-        the series groups' numerator and denominator terms, inherent
-        damping, the other groups' ``B_g(s) E_g E_gᵀ`` and each layer's
-        ``B_l(s) A_l``; all but mass and stiffness are switched on by the
-        homotopy.  The matrices are dense (:func:`~vedamp.structure.as_dense`).
-        """
-        if temperatures is None:
-            temperatures = self.temperature
-        temps = None if temperatures is None else np.atleast_1d(np.asarray(temperatures, dtype=float))
-        shifts = self.shift_factors(temps)
-        P = shifts.shape[1]
-        st = self.structure
-        n = self.n
-        series = [g for g, grp in enumerate(self.dampers) if grp.network.has_poles]
-        sizes = {g: len(self.dampers[g].placements) for g in series}
-        N = n + sum(sizes.values())
-        sparse = self.sparse
-
-        def embed(A, row=0, col=0):
-            """``A`` placed at (row, col) of an N×N matrix, sparse or dense like the model."""
-            return _embed(A, N, row, col, sparse)
-
-        omega_ref = float(self.undamped_modes(1)[0][0])
-        terms = [Term(embed(st.mass), monomial(2), False, "mass")]
-        stiff = [embed(st.stiffness)]
-        internal = []
-        row = n
-        for g in series:
-            group = self.dampers[g]
-            E = group.location(n)
-            m = sizes[g]
-            ref = group.network.parts(np.array([1j * omega_ref]), shifts[g, :1])
-            n_ref = abs(ref.N[0]) or 1.0
-            d_ref = abs(ref.D[0]) or 1.0
-            kappa = n_ref / d_ref
-            stiff.append(embed(kappa * E, 0, row))
-            numerator, denominator = _series_parts(group.network, shifts[g], 1.0 / n_ref, 1.0 / d_ref)
-            terms.append(Term(embed(-E.T, row, 0), numerator, True, f"dampers[{g + 1}] numerator"))
-            terms.append(Term(embed(np.eye(m), row, row), denominator, False, f"dampers[{g + 1}] denominator"))
-            internal.append((g, row, m))
-            row += m
-        terms.insert(1, Term(sum(stiff[1:], stiff[0]), monomial(0), False, "stiffness"))
-        if st.damping is not None:
-            terms.append(Term(embed(st.damping), monomial(1), True, "damping"))
-        for g, group in enumerate(self.dampers):
-            if g in sizes:
-                continue
-            E = group.location(n)
-            terms.append(Term(embed(_outer(E, sparse)), _numerator(group.network, shifts[g]), True,
-                              f"dampers[{g + 1}]"))
-        G = len(self.dampers)
-        for l, layer in enumerate(self.layers):
-            terms.append(Term(embed(layer.matrix), _layer_function(layer.network, shifts[G + l]), True,
-                              f"layers[{l + 1}]"))
-        real = all(item.network.is_real for item in self.dampers + self.layers)
-        return ModelOperator(SplitOperator(terms, n_problems=P, real=real), n, tuple(internal))
-
-
-def _outer(E, sparse):
-    """``E Eᵀ`` (sparse for sparse models: E has two entries per column)."""
-    if sparse:
-        import scipy.sparse as sp
-
-        Es = sp.csr_matrix(E)
-        return (Es @ Es.T).tocsr()
-    return E @ E.T
-
-
-def _embed(A, N, row, col, sparse):
-    """An N×N matrix holding ``A`` at offset (row, col)."""
-    if sparse:
-        import scipy.sparse as sp
-
-        A = sp.coo_matrix(A)
-        return sp.csr_matrix((A.data, (A.row + row, A.col + col)), shape=(N, N))
-    A = as_dense(A)
-    out = np.zeros((N, N), dtype=A.dtype if np.iscomplexobj(A) else float)
-    out[row:row + A.shape[0], col:col + A.shape[1]] = A
-    return out
+        return operator(self, temperatures)
 
 
 def _all_undamped(K, M):
@@ -438,60 +274,3 @@ def _lowest_sparse(K, M, count):
     lam, phi = lam[order][:count], phi[:, order][:, :count]
     phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))
     return np.sqrt(lam), phi
-
-
-def _layer_function(network: Network, shifts: np.ndarray, scale: float = 1.0):
-    """Scalar function ``scale * B(s) = scale * N(s)/D(s)`` of a layer and its derivative, per problem.
-
-    Evaluated directly: at a pole of ``B`` (a zero of ``D``) it is infinite,
-    see :class:`Layer`.
-    """
-    shifts = np.asarray(shifts, dtype=float)
-    if not network.has_poles:
-        def fn(s, p):
-            n, dn = network.numerator(s, shifts[p])
-            return scale * n, scale * dn
-        return fn
-
-    def fn(s, p):
-        parts = network.parts(s, shifts[p])
-        b = parts.N / parts.D
-        return scale * b, scale * (parts.dN - b * parts.dD) / parts.D
-
-    return fn
-
-
-def _numerator(network: Network, shifts: np.ndarray):
-    """Scalar function ``N(s)`` (= ``B(s)``) of a pole-free network, per problem."""
-    shifts = np.asarray(shifts, dtype=float)
-
-    def fn(s, p):
-        return network.numerator(s, shifts[p])
-
-    return fn
-
-
-def _series_parts(network: Network, shifts: np.ndarray, n_scale: float, d_scale: float):
-    """Scalar functions ``n_scale N(s)`` and ``d_scale D(s)`` of a series group, per problem.
-
-    The two terms are evaluated at the same points one after the other; they
-    share the last evaluation of the network (kept with references to its
-    arguments, so the identity test is safe).
-    """
-    shifts = np.asarray(shifts, dtype=float)
-    last = [None, None, None]  # s, p, Parts
-
-    def parts(s, p):
-        if last[0] is not s or last[1] is not p:
-            last[:] = [s, p, network.parts(s, shifts[p])]
-        return last[2]
-
-    def numerator(s, p):
-        q = parts(s, p)
-        return n_scale * q.N, n_scale * q.dN
-
-    def denominator(s, p):
-        q = parts(s, p)
-        return d_scale * q.D, d_scale * q.dD
-
-    return numerator, denominator

@@ -34,11 +34,6 @@ def _finite_positive_list(name, values):
     return arr
 
 
-#: Sparse matrices up to this size are checked for definiteness by a dense
-#: Cholesky factorisation; larger ones by a sparse LDLᵀ (see :func:`check_definite`).
-DENSE_CHECK_LIMIT = 2000
-
-
 def is_sparse(A) -> bool:
     """True for a scipy.sparse matrix or array (without importing scipy)."""
     sp = sys.modules.get("scipy.sparse")
@@ -145,7 +140,7 @@ def check_definite(name, A, semidefinite: bool = False):
       smallest eigenvalue ≥ −1e-10 ‖A‖ (semi-definite);
     - sparse ``A``: first a positive (non-negative) diagonal, naming the first
       offending degree of freedom; a diagonal matrix is then decided.
-      Otherwise, up to :data:`DENSE_CHECK_LIMIT` degrees of freedom, the dense
+      Otherwise, up to :data:`vedamp.limits.DENSE_CHECK_LIMIT` degrees of freedom, the dense
       test above; beyond it, for definiteness, a sparse LDLᵀ factorisation
       (SuperLU with symmetric, diagonal pivoting) whose pivots must all be
       positive (Sylvester's law of inertia); semi-definiteness of a large
@@ -170,7 +165,9 @@ def check_definite(name, A, semidefinite: bool = False):
         off = A.nnz - int(np.count_nonzero(d))
         if off == 0:
             return
-        if A.shape[0] > DENSE_CHECK_LIMIT:
+        from . import limits
+
+        if A.shape[0] > limits.DENSE_CHECK_LIMIT:
             if not semidefinite:
                 _check_sparse_definite(name, A)
             return

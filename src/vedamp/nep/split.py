@@ -28,6 +28,10 @@ def _is_sparse(A) -> bool:
     return hasattr(A, "tocsr") and hasattr(A, "nnz")
 
 
+def _dense(A):
+    return A.toarray() if _is_sparse(A) else np.asarray(A)
+
+
 def batched_solve(J, rhs):
     """Solve a batch of dense systems, flagging singular ones instead of raising.
 
@@ -92,12 +96,25 @@ class Term:
         True when the homotopy parameter scales this term.
     name : str
         For messages.
+    role : object
+        What the term stands for, set by whoever builds the operator and
+        opaque here (:mod:`vedamp.assembly` uses :class:`vedamp.assembly.Role`);
+        found again with :meth:`SplitOperator.terms_of`, never by ``name``.
+    owner : int or None
+        Which one of its role (a damper group's index, say), or None.
     """
 
     matrix: np.ndarray
     function: ScalarFunction
     damping: bool = False
     name: str = ""
+    role: object = None
+    owner: int | None = None
+
+    def replaced(self, matrix=None, function=None) -> "Term":
+        """The same term with another matrix and/or scalar function."""
+        return Term(self.matrix if matrix is None else matrix, self.function if function is None else function,
+                    self.damping, self.name, self.role, self.owner)
 
 
 class SplitOperator:
@@ -143,6 +160,42 @@ class SplitOperator:
         self._real_matrices = not np.iscomplexobj(stack)
         self._flat = stack.reshape(len(self.terms), -1)
         self.norms = np.array([np.linalg.norm(np.asarray(t.matrix), "fro") for t in self.terms])
+
+    def terms_of(self, role, owner=None) -> list[int]:
+        """Indices of the terms with ``role`` (and ``owner``, if given)."""
+        return [k for k, t in enumerate(self.terms)
+                if t.role == role and (owner is None or t.owner == owner)]
+
+    def with_terms(self, terms) -> "SplitOperator":
+        """An operator of the same batch (problems, realness) with other terms."""
+        return SplitOperator(terms, n_problems=self.n_problems, real=self.real)
+
+    def with_storage(self, sparse: bool) -> "SplitOperator":
+        """The same operator with its matrices held sparse (csr) or dense; itself if already so."""
+        if self.sparse == sparse:
+            return self
+        if sparse:
+            import scipy.sparse as sp
+
+            return self.with_terms([t.replaced(matrix=sp.csr_matrix(t.matrix)) for t in self.terms])
+        return self.with_terms([t.replaced(matrix=_dense(t.matrix)) for t in self.terms])
+
+    def scaled(self, d) -> "SplitOperator":
+        """``S T(s) S`` with ``S = diag(d)``: the same eigenvalues, eigenvectors ``v = S ṽ``.
+
+        Parameters
+        ----------
+        d : ndarray, shape (N,)
+            Positive diagonal.
+        """
+        d = np.asarray(d, dtype=float)
+        if self.sparse:
+            import scipy.sparse as sp
+
+            S = sp.diags(d)
+            return self.with_terms([t.replaced(matrix=sp.csr_matrix(S @ t.matrix @ S)) for t in self.terms])
+        return self.with_terms([t.replaced(matrix=d[:, None] * np.asarray(t.matrix) * d[None, :])
+                                for t in self.terms])
 
     def coefficients(self, s, p):
         """Scalar functions and their derivatives, arrays of shape (B, n_terms)."""
@@ -404,8 +457,9 @@ class SplitOperator:
         f, _ = self.coefficients(s, p)
         w = self._weights(t)
         if self.sparse:
-            r = np.array([np.linalg.norm(self._sparse_parts(s[b], t[b], p[b], v[b])[1]) for b in range(len(s))])
-            return r / ((np.abs(w * f) @ self.norms) * np.linalg.norm(v, axis=1))
+            coef = w * f
+            r = np.array([np.linalg.norm(coef[b] @ np.array([A @ v[b] for A in self._sparse])) for b in range(len(s))])
+            return r / ((np.abs(coef) @ self.norms) * np.linalg.norm(v, axis=1))
         T = self._combine(w * f).reshape(len(s), self.size, self.size)
         r = np.linalg.norm(np.einsum("bij,bj->bi", T, v), axis=1)
         scale = (np.abs(w * f) @ self.norms) * np.linalg.norm(v, axis=1)

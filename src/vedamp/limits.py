@@ -1,0 +1,51 @@
+"""Size thresholds: where vedamp switches between dense and sparse work, all in one place.
+
+Each threshold was measured on shear frames, plane frames and the NLEVP sandwich beam
+(``benchmarks/``); the reason is given with each.  Modules read them from here at call time,
+so a test may change one with ``monkeypatch.setattr(vedamp.limits, NAME, value)``.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "DENSE_CHECK_LIMIT",
+    "ALL_MODES_LIMIT",
+    "DENSE_TERM_LIMIT",
+    "SPARSE_CONTOUR_ABOVE",
+    "PARTIAL_ABOVE",
+    "SPARSE_FRAME_ABOVE",
+    "DENSE_BATCH_BYTES",
+]
+
+#: Sparse matrices up to this many degrees of freedom are checked for definiteness by a dense
+#: Cholesky factorisation (exact and fast: 2000² doubles are 32 MB); larger ones by a sparse LDLᵀ.
+DENSE_CHECK_LIMIT = 2000
+
+#: Models above this many degrees of freedom need ``lowest`` (``--lowest K``) for their modes, and a
+#: region for their whole spectrum: all n branches of a larger model cost O(n⁴) dense work or n
+#: sparse continuations (a 1000-storey frame's 1000 modes asked for 24 GB before this limit).
+ALL_MODES_LIMIT = 500
+
+#: Models up to this many structural degrees of freedom keep their damper terms ``E Eᵀ`` as dense
+#: n × n arrays where a dense computation uses them (bounds, classification); larger ones keep them
+#: sparse (an n × n array of a 10⁵-DOF model is 80 GB).
+DENSE_TERM_LIMIT = 2000
+
+#: Largest operator (structural plus internal DOFs) solved by the dense contour path (one dense
+#: inverse per node, batched); larger ones, dense or sparse, take its sparse path (one sparse LU per
+#: node).  The dense path is faster below about 100 DOFs, the sparse one above (5x at 168 DOFs,
+#: 13x at 405).
+SPARSE_CONTOUR_ABOVE = 100
+
+#: With a region given, models larger than this continue only the undamped modes up to twice the
+#: region's largest |s| to name the structural eigenvalues (not all n).
+PARTIAL_ABOVE = 100
+
+#: Shear frames with more storeys than this are assembled sparse (tridiagonal K, diagonal M) and
+#: solved by the sparse path.  Measured with ``benchmarks/bench_frame_storage.py``: the dense path
+#: is faster for small frames, the sparse one from about this size on.
+SPARSE_FRAME_ABOVE = 200
+
+#: Memory budget of one batch of dense matrices in the batched solvers (bytes): a batch of
+#: B systems of size N takes 16 B N² bytes; larger batches are cut into chunks of this size.
+DENSE_BATCH_BYTES = 256 * 2**20

@@ -1,0 +1,178 @@
+"""Every eigenvalue in a region: the contour solver on the model's operator, classified."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .. import limits
+from ..assembly import contour_operator, model_terms
+from ..errors import ConvergenceError, InputError
+from ..modal import modes_at
+from ..nep.contour import ContourOptions, Rectangle, contour_eigenvalues
+from ..polynomials import common_power, network_polynomials
+from ..structure import as_dense
+from .classify import classify
+from .region import REGION_MARGIN, default_region
+from .results import Spectrum
+
+__all__ = ["spectrum", "spectra_at"]
+
+
+def _pole_correction(model, op_temps):
+    """``f'/f`` for the poles of the layers' terms, per problem (None if there are none).
+
+    A layer whose network has poles enters the operator as ``B_l(s) A_l``;
+    ``det T`` has a pole of order ``rank A_l`` at each zero of ``D_l`` (its
+    common factor with ``N_l`` removed), so ``f = Π_l D_l^(rank A_l)``.
+    """
+    items = []
+    for owner in model_terms(model):
+        if owner.kind != "layer" or not owner.network.has_poles:
+            continue
+        lam = np.linalg.eigvalsh(as_dense(owner.matrix))
+        rank = int(np.sum(np.abs(lam) > 1e-12 * max(float(np.max(np.abs(lam))), 1e-300)))
+        try:
+            e0 = common_power(*network_polynomials(owner.network))
+        except TypeError:
+            e0 = 0.0
+        items.append((owner, rank, e0))
+    if not items:
+        return None
+    shifts = model.shift_factors(op_temps)
+
+    def for_problem(p):
+        def h(s):
+            out = np.zeros(len(s), dtype=complex)
+            for owner, rank, e0 in items:
+                parts = owner.network.parts(s, shifts[owner.row, p])
+                out += rank * (parts.dD / parts.D - e0 / s)
+            return out
+        return h
+
+    return for_problem
+
+
+def _temperature_list(model, temperatures):
+    temps = list(temperatures)
+    if any(t is None for t in temps):
+        if not all(t is None for t in temps):
+            raise ValueError("temperatures must be all numbers or all None")
+        return temps, None
+    return temps, np.asarray(temps, dtype=float)
+
+
+def _below_axis(region, real: bool):
+    """For a real problem, a rectangle with ``IM0 = 0`` is moved down a little, so that real eigenvalues are inside."""
+    if real and isinstance(region, Rectangle) and region.im0 == 0.0:
+        return Rectangle(region.re0, region.re1, -REGION_MARGIN * (region.im1 - region.im0), region.im1)
+    return region
+
+
+def _lowest_for(model, region) -> int:
+    """How many undamped modes have ω ≤ 2 max|s| of the region (at least 1)."""
+    corners = np.array([complex(region.re0, region.im0), complex(region.re0, region.im1),
+                        complex(region.re1, region.im0), complex(region.re1, region.im1)])
+    bound = 2.0 * np.max(np.abs(corners))
+    if getattr(model.structure, "sparse", False) and model.n > limits.DENSE_TERM_LIMIT:
+        # sparse: the lowest modes only (shift-invert Lanczos), doubling until past the bound
+        count = min(8, model.n - 2)
+        while True:
+            omega0 = model.undamped_modes(count)[0]
+            if omega0[-1] > bound or count >= model.n - 2:
+                break
+            count = min(2 * count, model.n - 2)
+        return max(1, int(np.sum(omega0 <= bound)))
+    omega0 = model.undamped_modes()[0]
+    return max(1, int(np.sum(omega0 <= bound)))
+
+
+def spectra_at(model, temperatures, region=None, options: ContourOptions | None = None,
+               lowest: int | None = None) -> list[Spectrum]:
+    """:func:`spectrum` at several temperatures (one operator and one continuation batch).
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float or None
+        °C; ``[None]`` means every material at its reference temperature.
+    region : Rectangle, optional
+        The same region at every temperature; by default
+        :func:`default_region` of each temperature (required above
+        :data:`~vedamp.limits.ALL_MODES_LIMIT` DOFs).
+    options : ContourOptions, optional
+    lowest : int, optional
+        Continue only the ``lowest`` lowest undamped modes to name the
+        structural ones (all by default; with a region and more than
+        :data:`~vedamp.limits.PARTIAL_ABOVE` DOFs, those up to twice the region's largest
+        ``|s|``).  Eigenvalues found above them that no series damper owns
+        are reported as structural without a mode number.
+
+    Returns
+    -------
+    list of Spectrum
+    """
+    if region is None and model.n > limits.ALL_MODES_LIMIT:
+        raise InputError("region", f"the model has {model.n} degrees of freedom: give the rectangle to search "
+                                   "(RE0:RE1,IM0:IM1); its whole spectrum is out of reach")
+    temps, op_temps = _temperature_list(model, temperatures)
+    if lowest is None and region is not None and model.n > limits.PARTIAL_ABOVE:
+        lowest = _lowest_for(model, region)
+    partial = lowest is not None and lowest < model.n
+    modal = modes_at(model, temps, lowest=lowest)
+    mop = model.operator(op_temps)
+    split, unscale = contour_operator(model, mop)
+    correction = _pole_correction(model, op_temps)
+    out = []
+    for p, T in enumerate(temps):
+        reg = region if region is not None else default_region(model, T, split.real)
+        reg = _below_axis(reg, split.real)
+        res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
+        if unscale is not None:
+            res = replace(res, vectors=res.vectors * unscale[None, :])
+        entries, below, notes = classify(model, mop, res, modal[p], reg, T, split.real, partial)
+        if len(entries) + below != res.argument.count:  # pragma: no cover - guarded by the contour's own checks
+            raise ConvergenceError(f"{len(entries)} + {below} eigenvalues found but the argument principle "
+                                   f"counts {res.argument.count}")
+        out.append(Spectrum(None if T is None else float(T), reg, tuple(entries), res.argument.count, res.rank,
+                            below, tuple(notes)))
+    return out
+
+
+def spectrum(model, temperature=None, region=None, options: ContourOptions | None = None,
+             lowest: int | None = None) -> Spectrum:
+    """Every eigenvalue with ``Im s ≥ 0`` in a region, classified.
+
+    Parameters
+    ----------
+    model : Model
+    temperature : float, optional
+        °C; the model's default if omitted.
+    region : Rectangle, optional
+        A rectangle of the s-plane (1/s).  By default :func:`default_region`,
+        which holds every finite eigenvalue of the principal sheet (for
+        fractional orders: those at least ``10⁻⁶ R`` above the branch cut).
+        For fractional orders the region must not meet the negative real
+        axis.  For integer orders a rectangle with ``im0 = 0`` is taken to
+        mean "including the real axis": its bottom edge is moved to
+        ``−0.05 (im1 − im0)`` (the region reported is the one used).
+    options : ContourOptions, optional
+        Quadrature and tolerances of the contour solver.
+    lowest : int, optional
+        See :func:`spectra_at`.
+
+    Returns
+    -------
+    Spectrum
+
+    Raises
+    ------
+    InputError
+        The region meets the branch cut of ``s^α`` (field ``"region"``).
+    ConvergenceError
+        The continuation failed, an eigenvalue sits on the region's edge, the
+        contour's count disagrees with the argument principle, or a
+        structural mode inside the region was not found.
+    """
+    return spectra_at(model, [model.resolve_temperature(temperature)], region, options, lowest)[0]
