@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from importlib import resources
 
+import json
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -307,3 +309,42 @@ def test_dense_matrices_above_the_limit_take_the_sparse_contour_path():
     for x, y in zip(a.eigenvalues, b.eigenvalues):
         assert abs(x.value - y.value) <= 1e-10 * abs(x.value) and x.mode == y.mode
         assert np.min(np.abs(ref - y.value)) <= 1e-9 * abs(y.value)
+
+
+def _tall_frame_file(tmp_path, n):
+    """The paper's model file with n storeys (stiff storeys, so the frame stays a building's)."""
+    text = vedamp.example_text()
+    text = text.replace("masses = [5000.0, 5000.0, 5000.0, 5000.0, 5000.0]", f"masses = [{', '.join(['5000.0'] * n)}]")
+    text = text.replace("stiffnesses = [2.6e6, 2.6e6, 2.6e6, 2.6e6, 2.6e6]",
+                        f"stiffnesses = [{', '.join(['2.6e9'] * n)}]")
+    path = tmp_path / f"tall_{n}.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_tall_shear_frame_file_is_assembled_sparse(tmp_path):
+    """Above limits.SPARSE_FRAME_ABOVE storeys a shear frame is tridiagonal and sparse (no n × n arrays), and its
+    lowest modes are those of the dense assembly of the same frame."""
+    from vedamp import limits
+
+    n = 10_000
+    model = load_model(_tall_frame_file(tmp_path, n))
+    assert n > limits.SPARSE_FRAME_ABOVE and model.sparse and model.structure.stiffness.nnz == 3 * n - 2
+    res = vedamp.modes(model, lowest=3)
+    # the undamped tridiagonal frame's frequencies in closed form: ω_j = 2√(k/m) sin((2j−1)π/(2(2n+1)))
+    j = np.arange(1, 4)
+    closed = 2.0 * np.sqrt(2.6e9 / 5000.0) * np.sin((2 * j - 1) * np.pi / (2 * (2 * n + 1)))
+    assert np.allclose(model.undamped_modes(3)[0], closed, rtol=1e-9)
+    assert np.allclose(res.omega, closed, rtol=1e-3)  # five dampers barely touch a 10⁴-storey frame
+    assert all(m.residual < 1e-12 for m in res.modes)
+
+
+@pytest.mark.slow
+def test_a_hundred_thousand_storey_file_runs_modes_lowest_10(tmp_path, capsys):
+    """Issue 9: a 10⁵-storey shear-frame model file runs `modes --lowest 10` (about 15 s)."""
+    from vedamp.cli import main
+
+    path = _tall_frame_file(tmp_path, 100_000)
+    main(["modes", str(path), "--lowest", "10", "--format", "json"])
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["modes"]) == 10 and all(m["residual"] < 1e-12 for m in out["modes"])

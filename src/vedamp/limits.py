@@ -44,7 +44,7 @@ PARTIAL_ABOVE = 100
 #: Shear frames with more storeys than this are assembled sparse (tridiagonal K, diagonal M) and
 #: solved by the sparse path.  Measured with ``benchmarks/bench_frame_storage.py``: the dense path
 #: is faster for small frames, the sparse one from about this size on.
-SPARSE_FRAME_ABOVE = 200
+SPARSE_FRAME_ABOVE = 100
 
 #: Memory budget of one batch of dense matrices in the batched solvers (bytes): a batch of
 #: B systems of size N takes 16 B N² bytes; larger batches are cut into chunks of this size.

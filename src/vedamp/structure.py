@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import limits
 from .errors import InputError
 
 __all__ = ["Structure", "shear_frame", "location_vector", "as_dense", "is_sparse", "check_matrix",
@@ -22,15 +23,17 @@ __all__ = ["Structure", "shear_frame", "location_vector", "as_dense", "is_sparse
 def _finite_positive_list(name, values):
     try:
         arr = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(name, "must be a list of numbers") from None
     if arr.ndim != 1 or arr.size == 0:
         raise InputError(name, "must be a non-empty list of numbers")
-    for i, v in enumerate(arr):
+    bad = np.nonzero(~np.isfinite(arr) | (arr <= 0))[0]
+    if len(bad):
+        i = int(bad[0])
+        v = arr[i]
         if not math.isfinite(v):
             raise InputError(f"{name}[{i + 1}]", f"must be finite, got {v}")
-        if v <= 0:
-            raise InputError(f"{name}[{i + 1}]", f"must be positive, got {v:g}")
+        raise InputError(f"{name}[{i + 1}]", f"must be positive, got {v:g}")
     return arr
 
 
@@ -165,8 +168,6 @@ def check_definite(name, A, semidefinite: bool = False):
         off = A.nnz - int(np.count_nonzero(d))
         if off == 0:
             return
-        from . import limits
-
         if A.shape[0] > limits.DENSE_CHECK_LIMIT:
             if not semidefinite:
                 _check_sparse_definite(name, A)
@@ -227,6 +228,11 @@ class Structure:
         displacements ``|H_j − H_i|`` are the drifts summed in ``S_m``; the
         consecutive pairs ``[0, 1], [1, 2], …, [n−1, n]`` by default (the
         storeys of a shear frame).
+    storey_masses, storey_stiffnesses : ndarray, shape (n,), optional
+        A shear frame's floor masses (kg) and storey stiffnesses (N/m), as
+        :func:`shear_frame` was given them (so that a study can vary one).
+    rayleigh : (float, float), optional
+        A shear frame's Rayleigh coefficients ``(a0, a1)`` (1/s, s).
     """
 
     mass: np.ndarray
@@ -235,6 +241,14 @@ class Structure:
     kind: str = "matrices"
     influence: np.ndarray | None = None
     drifts: tuple | None = None
+    storey_masses: np.ndarray | None = field(default=None, repr=False)
+    storey_stiffnesses: np.ndarray | None = field(default=None, repr=False)
+    rayleigh: tuple | None = field(default=None, repr=False)
+
+    def __repr__(self):
+        storage = "sparse" if self.sparse else "dense"
+        extra = ", damped" if self.damping is not None else ""
+        return f"Structure({self.kind}, n={self.n}, {storage}{extra})"
 
     def __post_init__(self):
         m = check_matrix("structure.mass", self.mass)
@@ -343,15 +357,19 @@ def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
         if not math.isfinite(v) or v < 0:
             raise InputError(name, f"must be finite and not negative, got {v:g}")
     n = len(m)
-    K = np.zeros((n, n))
-    for i in range(n):
-        K[i, i] += k[i]
-        if i + 1 < n:
-            K[i, i] += k[i + 1]
-            K[i, i + 1] = K[i + 1, i] = -k[i + 1]
-    M = np.diag(m)
-    C = a0 * M + a1 * K
-    return Structure(M, K, C, kind="shear_frame")
+    upper = -k[1:]
+    main = k + np.append(k[1:], 0.0)
+    if n > limits.SPARSE_FRAME_ABOVE:  # tridiagonal K, diagonal M: no n × n arrays
+        import scipy.sparse as sp
+
+        K = sp.diags([main, upper, upper], [0, 1, -1], format="csr")
+        M = sp.diags(m, format="csr")
+        C = (a0 * M + a1 * K) if (a0 or a1) else None
+    else:
+        K = np.diag(main) + np.diag(upper, 1) + np.diag(upper, -1)
+        M = np.diag(m)
+        C = a0 * M + a1 * K
+    return Structure(M, K, C, kind="shear_frame", storey_masses=m, storey_stiffnesses=k, rayleigh=(a0, a1))
 
 
 def storey_pairs(n: int) -> np.ndarray:
