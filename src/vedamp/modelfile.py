@@ -25,6 +25,7 @@ from importlib import resources
 from pathlib import Path
 
 from .errors import InputError
+from .files import MODEL_FILE_MAX_BYTES, read_text_file
 from .model import DamperGroup, Layer, Model
 from .rheology import NAMED_MODELS, make_model, parse_network
 from .structure import Structure, check_definite, shear_frame
@@ -132,7 +133,11 @@ def _table(value, where):
 def _number(value, where):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(where, f"must be a number, got {value!r}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # a TOML integer beyond float range
+        raise InputError(where, f"is too large: an integer of about 1e{int(value.bit_length() * 0.30103)}, "
+                                "beyond the floating-point range (1.8e308)") from None
     if not math.isfinite(value):
         raise InputError(where, f"must be finite, got {value}")
     return value
@@ -442,17 +447,12 @@ def load_model(path) -> Model:
     Raises
     ------
     InputError
-        Missing or unreadable file, invalid TOML, or any invalid field.
+        Missing or unreadable file, not a regular file (a FIFO, a device, a
+        directory), larger than :data:`vedamp.files.MODEL_FILE_MAX_BYTES`,
+        not UTF-8, invalid TOML, or any invalid field.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(str(path), "no such file") from None
-    except IsADirectoryError:
-        raise InputError(str(path), "is a directory, not a model file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError(str(path), f"cannot be read ({err.__class__.__name__})") from None
+    text = read_text_file(path, str(path), MODEL_FILE_MAX_BYTES, what="model file")
     return loads(text, str(path), base_dir=path.resolve().parent)
 
 
@@ -462,4 +462,8 @@ def loads(text: str, source: str = "model", base_dir=None) -> Model:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError(source, f"is not valid TOML ({err})") from None
+    except RecursionError:  # thousands of nested arrays or tables
+        raise InputError(source, "is not a model file: its arrays or tables are nested too deeply") from None
+    except ValueError as err:  # e.g. an integer of more than 4300 digits (sys.get_int_max_str_digits)
+        raise InputError(source, f"is not valid TOML ({str(err).split(';')[0]})") from None
     return parse_model(data, source, base_dir)

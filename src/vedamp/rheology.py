@@ -84,6 +84,8 @@ class Parts(NamedTuple):
 def _check_param(name: str, value: float, *, positive: bool = False) -> float:
     try:
         value = float(value)
+    except OverflowError:  # an integer beyond float range
+        raise InputError(name, "is beyond the floating-point range (1.8e308)") from None
     except (TypeError, ValueError):
         raise InputError(name, f"must be a number, got {value!r}") from None
     if not math.isfinite(value):

@@ -22,6 +22,8 @@ __all__ = ["Structure", "shear_frame", "location_vector", "as_dense", "is_sparse
 def _finite_positive_list(name, values):
     try:
         arr = np.asarray(values, dtype=float)
+    except OverflowError:  # an integer beyond float range
+        raise InputError(name, "has a value beyond the floating-point range (1.8e308)") from None
     except (TypeError, ValueError):
         raise InputError(name, "must be a list of numbers") from None
     if arr.ndim != 1 or arr.size == 0:
@@ -111,6 +113,8 @@ def check_matrix(name, value, n=None):
             raise InputError(name, "must be real, got complex entries")
         try:
             a = np.asarray(value, dtype=float)
+        except OverflowError:  # an integer beyond float range
+            raise InputError(name, "has entries beyond the floating-point range (1.8e308)") from None
         except (TypeError, ValueError):
             raise InputError(name, "must be a square matrix of numbers") from None
         entries = a
@@ -262,6 +266,8 @@ class Structure:
                 if np.iscomplexobj(r):
                     raise TypeError
                 r = r.astype(float)
+            except OverflowError:
+                raise InputError("structure.influence", "has a value beyond the floating-point range (1.8e308)") from None
             except (TypeError, ValueError):
                 raise InputError("structure.influence", "must be real numbers, one per DOF") from None
             if r.ndim == 2 and 1 in r.shape:  # a column or row read from a matrix file
@@ -340,6 +346,8 @@ def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
         raise InputError("structure.stiffnesses", f"has {len(k)} entries but there are {len(m)} masses")
     try:
         a0, a1 = (float(x) for x in rayleigh)
+    except OverflowError:
+        raise InputError("structure.rayleigh", "has a value beyond the floating-point range (1.8e308)") from None
     except (TypeError, ValueError):
         raise InputError("structure.rayleigh", "must be two numbers [a0, a1]") from None
     for name, v in (("structure.rayleigh[1]", a0), ("structure.rayleigh[2]", a1)):

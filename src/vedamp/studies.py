@@ -26,13 +26,13 @@ import math
 import os
 import re
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .errors import ConvergenceError, InputError
+from .files import atomic_write  # moved to vedamp.files; studies.atomic_write stays importable
 
 __all__ = ["SweepResult", "sweep", "set_parameter", "result_columns"]
 
@@ -207,23 +207,6 @@ def _csv_text(columns, data) -> str:
     for row in data:
         buf.write(",".join(repr(float(v)) for v in row) + "\n")
     return buf.getvalue()
-
-
-def atomic_write(path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half a file)."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 def read_csv(path):

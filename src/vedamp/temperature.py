@@ -42,9 +42,15 @@ class WLF:
     def __post_init__(self):
         for name in ("C1", "C2", "reference_temperature"):
             v = getattr(self, name)
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+            if not isinstance(v, (int, float)) or isinstance(v, bool):
                 raise InputError(name, f"must be a finite number, got {v!r}")
-            object.__setattr__(self, name, float(v))
+            try:
+                v = float(v)
+            except OverflowError:  # an integer beyond float range
+                raise InputError(name, "is beyond the floating-point range (1.8e308)") from None
+            if not math.isfinite(v):
+                raise InputError(name, f"must be a finite number, got {v!r}")
+            object.__setattr__(self, name, v)
         if self.C2 <= 0:
             raise InputError("C2", f"must be positive, got {self.C2:g}")
 
