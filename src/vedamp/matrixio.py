@@ -57,10 +57,10 @@ def _pick(variables: dict, name, field, path, what):
     return next(iter(variables.values()))
 
 
-def _refuse_size(field, path, declared: str, needed: int):
+def _refuse_size(field, path, declared: str, needed: int, what: str = "that needs"):
     if needed > MEMORY_BUDGET_BYTES:
-        raise InputError(field, f"{path.name} declares {declared}: that needs {human_bytes(needed)} of memory, "
-                                f"more than the {human_bytes(MEMORY_BUDGET_BYTES)} vedamp reads from a file")
+        raise InputError(field, f"{path.name} declares {declared}: {what} {human_bytes(needed)} of memory, above "
+                                f"the limit of {human_bytes(MEMORY_BUDGET_BYTES)} for a matrix read from a file")
 
 
 def _truncated(field, path, declared: str, needed: int, available: int):
@@ -106,7 +106,8 @@ def _check_mtx_header(fh, field, path, size: int):
         declared = f"{nnz} entries of a {rows} x {cols} matrix"
         # each entry is a line of `numbers` numbers, each at least one digit and one separator
         _truncated(field, path, declared, nnz * 2 * numbers - 1, available)
-        _refuse_size(field, path, f"a {rows} x {cols} sparse matrix", (rows + cols + 2) * 8)
+        _refuse_size(field, path, f"a {rows} x {cols} sparse matrix", (rows + cols + 2) * 4,
+                     "its index arrays alone need at least")
     else:
         if kind == "pattern":
             raise InputError(field, f"{path.name}: a Matrix Market array cannot be of field 'pattern'")
@@ -197,7 +198,7 @@ def _check_mat(fh, field, path, name):
     where = f"{path.name}[{var}]" if name is not None or len(variables) > 1 else path.name
     if kind == "sparse":
         _refuse_size(field, path, f"a sparse {' x '.join(map(str, shape))} matrix {var!r}",
-                     (sum(shape) + 2) * 8)
+                     (sum(shape) + 2) * 4, "its index arrays alone need at least")
     elif kind in _MAT_ITEMSIZE:
         _refuse_size(field, path, f"a dense {' x '.join(map(str, shape))} matrix {var!r}",
                      math.prod(shape) * _MAT_ITEMSIZE[kind])
