@@ -91,6 +91,19 @@ def test_model_file_linking_to_dev_zero_is_refused(tmp_path, watchdog):
     assert "links to /dev/zero" in info.value.message and "character device" in info.value.message
 
 
+@posix
+def test_links_to_regular_files_are_followed(tmp_path):
+    (tmp_path / "data").mkdir()
+    np.save(tmp_path / "data" / "K.npy", np.eye(2) * 4.0)
+    (tmp_path / "K.npy").symlink_to(tmp_path / "data" / "K.npy")
+    (tmp_path / "data" / "m.toml").write_text(
+        '[structure]\ntype = "matrices"\nmass = [[1.0, 0.0], [0.0, 1.0]]\nstiffness = "../K.npy"\n'
+        '[[dampers]]\nmodel = "V"\nc0 = 1.0\nalpha = 0.5\nbetween = [[0, 1]]\n')
+    (tmp_path / "m.toml").symlink_to(tmp_path / "data" / "m.toml")
+    model = load_model(tmp_path / "m.toml")  # relative names are relative to the link's target
+    np.testing.assert_array_equal(model.structure.stiffness, np.eye(2) * 4.0)
+
+
 def test_model_file_directory_and_missing(tmp_path):
     with pytest.raises(InputError, match="is a directory, not a model file") as info:
         load_model(tmp_path)
@@ -485,6 +498,19 @@ def test_check_output_permissions(tmp_path):
             check_output(folder / "t.csv")
     finally:
         folder.chmod(0o755)
+
+
+def test_check_output_permissions_as_seen_by_os_access(tmp_path, monkeypatch):
+    """The same refusals, also when the tests run as root (os.access answers for another user)."""
+    (tmp_path / "ro.csv").write_text("x")
+    real = os.access
+    denied = {str((tmp_path / "ro.csv").resolve()), str((tmp_path / "locked").resolve())}
+    (tmp_path / "locked").mkdir()
+    monkeypatch.setattr(os, "access", lambda p, mode, **kw: str(p) not in denied and real(p, mode, **kw))
+    with pytest.raises(InputError, match="ro.csv is read-only"):
+        check_output(tmp_path / "ro.csv")
+    with pytest.raises(InputError, match="locked is not writable"):
+        check_output(tmp_path / "locked" / "t.csv")
 
 
 @posix
