@@ -26,7 +26,7 @@ EXAMPLE_N = 5
 EXAMPLE_T = 20.0
 EXAMPLE_ASYMPTOTE = 12.0 - 135.0  # deltane350: T0 - C2
 
-MODE_KEYS = {"mode", "eigenvalue", "omega", "damping_ratio", "overdamped", "residual"}
+MODE_KEYS = {"mode", "eigenvalue", "omega", "damping_ratio", "overdamped", "residual", "shape"}
 
 
 def run(capsys, *args):
@@ -96,6 +96,9 @@ def check_modes_json(data, n, temperature):
         assert m["omega"] == pytest.approx(abs(complex(re, im)))
         assert m["damping_ratio"] == pytest.approx(-re / abs(complex(re, im)))
         assert 0 < m["damping_ratio"] < 1
+        shape = np.array(m["shape"])
+        assert shape.shape == (n, 2) and np.max(np.hypot(*shape.T)) == pytest.approx(1.0)
+        assert any(re == 1.0 and im == 0.0 for re, im in shape)  # largest component 1 + 0i
     omegas = [m["omega"] for m in modes]
     assert omegas == sorted(omegas)
 
@@ -196,8 +199,11 @@ def test_modes_table(capsys, example):
         assert "omega [rad/s]" in lines[1] and "damping ratio" in lines[1]
         body = lines[2:2 + EXAMPLE_N]
         assert [int(line.split()[0]) for line in body] == list(range(1, EXAMPLE_N + 1))
-        assert lines[-1].startswith("Sum of drifts S_m(omega_1) = ")
-        assert len(lines) == EXAMPLE_N + 3
+        assert lines[2 + EXAMPLE_N].startswith("Sum of drifts S_m(omega_1) = ")
+        # then the mode shapes, one row per floor, one column per mode, largest component 1
+        assert lines[3 + EXAMPLE_N].startswith("Mode shapes") and lines[4 + EXAMPLE_N].split()[:2] == ["floor", "mode"]
+        shapes = np.array([[float(v) for v in line.split()[1:]] for line in lines[5 + EXAMPLE_N:5 + 2 * EXAMPLE_N]])
+        assert shapes.shape == (EXAMPLE_N, EXAMPLE_N) and np.allclose(np.max(np.abs(shapes), axis=0), 1.0)
 
 
 def test_modes_table_agrees_with_json(capsys, example):

@@ -105,7 +105,7 @@ def test_set_parameter_paths_and_mistakes():
                 "structure.type"):
         with pytest.raises(vedamp.InputError) as err:
             set_parameter(doc, bad, 1.0)
-        assert err.value.field == "--vary"
+        assert err.value.field == bad  # a library error names the field, not a command-line option
     two = paper_document("KsB")
     two["dampers"].append(dict(two["dampers"][0]))
     with pytest.raises(vedamp.InputError, match="ambiguous"):
@@ -115,13 +115,44 @@ def test_set_parameter_paths_and_mistakes():
 def test_bad_values_are_named():
     with pytest.raises(vedamp.InputError) as err:
         sweep(paper_model("KsB"), [20.0], vary={"dampers[1].alpha": [0.5, 1.5]})
-    assert "alpha" in str(err.value) and err.value.field.startswith("--vary")
+    assert "alpha" in str(err.value) and err.value.field == "dampers[1].alpha"
     with pytest.raises(vedamp.InputError) as err:
         sweep(paper_model("KsB"), [-200.0])
     assert err.value.field == "temperature"
-    with pytest.raises(vedamp.InputError, match="model read from a model file"):
-        model = paper_model("KsB")
-        sweep(vedamp.Model(model.structure, model.dampers, 20.0), [20.0], vary={"b1": [1.0]})
+
+
+def test_a_model_built_in_python_varies_like_a_model_file():
+    """Issue 9: `sweep(model, vary=...)` on a Model built in code, by the same paths as the model file."""
+    frame = vedamp.shear_frame([5000.0] * 5, [2.6e6] * 5)
+    deltane = vedamp.Material("deltane350", vedamp.WLF(6.71, 135.0, 12.0))
+    group = vedamp.DamperGroup(vedamp.KsB(4e5, 4e4, 3000.0), [(i - 1, i) for i in range(1, 6)], deltane)
+    built = vedamp.Model(frame, [group], 20.0)
+    vary = {"b1": [1000.0, 5000.0], "structure.stiffnesses[3]": [2.0e6], "materials.deltane350.wlf.C1": [7.0]}
+    res = sweep(built, [0.0, 20.0], vary=vary)
+    for row in res.data:
+        b1, k3, c1, T = row[:4]
+        doc = paper_document("KsB", b1=b1)
+        doc["structure"]["stiffnesses"][2] = k3
+        doc["materials"]["deltane350"]["wlf"]["C1"] = c1
+        point = vedamp.modes(parse_model(doc), T)
+        np.testing.assert_allclose(row[4:9], point.omega, rtol=1e-12)
+        np.testing.assert_allclose(row[9:14], point.damping_ratio, rtol=1e-10)
+
+
+@pytest.mark.parametrize("vary, field, words", [
+    ({"ko": [1.0]}, "ko", "did you mean 'k0'"),
+    ({"dampers[1].bl": [1.0]}, "dampers[1].bl", "did you mean 'b1'"),
+    ({"dampers[2].b1": [1.0]}, "dampers[2].b1", "out of range 1..1"),
+    ({"structure.stifnesses[1]": [1.0]}, "structure.stifnesses[1]", "did you mean 'stiffnesses'"),
+    ({"materials.deltane.wlf.C1": [1.0]}, "materials.deltane.wlf.C1", "did you mean 'deltane350'"),
+    ({"analysis.temperature": [0.0, 40.0]}, "analysis.temperature", "temperatures"),
+    ({"b1": [1.0], "dampers[1].b1": [2.0]}, "dampers[1].b1", "same parameter as 'b1'"),
+    ({"dampers[1].b1": [-1.0]}, "dampers[1].b1", "negative"),
+])
+def test_parameter_mistakes_name_the_path(vary, field, words):
+    with pytest.raises(vedamp.InputError) as err:
+        sweep(paper_model("KsB"), [20.0], vary=vary)
+    assert err.value.field == field and words in err.value.message
 
 
 def test_executors_give_the_same_table():
@@ -160,9 +191,9 @@ def test_output_is_written_and_resumed(tmp_path, monkeypatch):
     calls = []
     original = studies._solve_chunk
 
-    def counting(m, temps, options=None, lowest=None):
+    def counting(m, temps, *args):
         calls.append(len(temps))
-        return original(m, temps, options, lowest)
+        return original(m, temps, *args)
 
     monkeypatch.setattr(studies, "_solve_chunk", counting)
     resumed = sweep(model, TEMPS, vary={"dampers[1].b1": [1000.0, 3000.0, 5000.0]}, output=out, resume=True)
@@ -170,6 +201,14 @@ def test_output_is_written_and_resumed(tmp_path, monkeypatch):
     np.testing.assert_allclose(resumed.data, full.data, rtol=1e-12)
     with pytest.raises(vedamp.InputError, match="columns"):
         sweep(model, TEMPS, output=out, resume=True)
+    # another grid with the same columns is refused and the file is left as it was
+    before = out.read_text()
+    with pytest.raises(vedamp.InputError, match="another model or grid"):
+        sweep(model, TEMPS, vary={"dampers[1].b1": [1000.0, 3000.0, 7000.0]}, output=out, resume=True)
+    with pytest.raises(vedamp.InputError, match="another model or grid"):
+        sweep(paper_model("KsB", c0=5e4), TEMPS, vary={"dampers[1].b1": [1000.0, 3000.0, 5000.0]}, output=out,
+              resume=True)
+    assert out.read_text() == before
 
 
 def test_interrupted_sweep_keeps_what_was_done(tmp_path, monkeypatch):
@@ -178,17 +217,17 @@ def test_interrupted_sweep_keeps_what_was_done(tmp_path, monkeypatch):
     original = studies._solve_chunk
     calls = []
 
-    def interrupting(m, temps, options=None, lowest=None):
+    def interrupting(m, temps, *args):
         calls.append(1)
         if len(calls) == 2:
             raise KeyboardInterrupt
-        return original(m, temps, options, lowest)
+        return original(m, temps, *args)
 
     monkeypatch.setattr(studies, "_solve_chunk", interrupting)
     with pytest.raises(KeyboardInterrupt):
         sweep(model, TEMPS, vary={"dampers[1].b1": [1000.0, 3000.0]}, output=out)
-    header, rows = studies.read_csv(out)
-    assert len(rows) == len(TEMPS) and np.all(rows[:, 0] == 1000.0)
+    header, rows, texts = studies.read_csv(out, text_columns=("status", "fingerprint"))
+    assert len(rows) == len(TEMPS) and np.all(rows[:, 0] == 1000.0) and set(texts["status"]) == {"ok"}
 
 
 def test_result_object():

@@ -1,41 +1,61 @@
 """The ``vedamp`` command line.
 
 A thin layer over the library: it parses options, reads model files and
-prints results.  A user's mistake ends with one line on stderr naming the
-field and exit status 2; a solver that does not converge, one line and exit
-status 1.
+prints results.  Exit status (also in ``vedamp --help``):
+
+===  ===================================================================
+0    success
+1    the solver did not converge, or a sweep skipped points
+2    a user's mistake: one line on stderr naming the option or model field
+3    an internal or resource error (out of memory …): one line; ``--debug``
+     shows the traceback
+===  ===================================================================
+
+Library errors name model fields and arguments (``temperature``,
+``lowest``, ``dampers[1].b1``); this module maps them to its options
+(``--temperature``, ``--lowest``, ``--vary dampers[1].b1``).
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import click
 
-from .errors import ConvergenceError, InputError
-from .ranges import parse_range
+from .errors import ConvergenceError, InputError, VedampError
 
-EXIT_USER_ERROR = 2
+EXIT_OK = 0
 EXIT_SOLVER_ERROR = 1
-
+EXIT_USER_ERROR = 2
+EXIT_INTERNAL_ERROR = 3
 
 #: Library errors name model fields and arguments; the command line names its options instead.
-OPTION_OF_FIELD = {"lowest": "--lowest", "temperature": "--temperature", "region": "--region", "omega": "--omega"}
+OPTION_OF_FIELD = {"lowest": "--lowest", "temperature": "--temperature", "region": "--region", "omega": "--omega",
+                   "output": "--output", "plot": "--plot", "resume": "--resume", "vary": "--vary",
+                   "workers": "--workers", "method": "--method", "on_error": "--on-error"}
+
+TEMPERATURE_HELP = "Temperature in °C: a value, a list 0,10,20 or a range START:STOP:N (default: the model's)."
+
+
+def _printable(text: str) -> str:
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def _user_message(err: InputError) -> str:
     """One printable line for a user's mistake, naming the option where the library named an argument."""
-    text = str(err)
     option = OPTION_OF_FIELD.get(err.field)
-    if option is not None:
-        text = f"{option}: {err.message}"
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    return _printable(f"{option}: {err.message}" if option is not None else str(err))
 
 
 def _fail(message: str, status: int):
     click.echo(f"vedamp: error: {message}", err=True)
     sys.exit(status)
+
+
+def _warn(message: str):
+    click.echo(f"vedamp: warning: {_printable(message)}", err=True)
 
 
 def _load(path):
@@ -44,28 +64,75 @@ def _load(path):
     return load_model(path)
 
 
-def _check_temperature(value, model=None):
+def _temperatures(text):
+    """The temperatures of ``-T``: None, or a list of floats."""
+    if text is None:
+        return None
+    from .ranges import parse_values
+
+    return [float(t) for t in parse_values(text, "--temperature")]
+
+
+def _check_temperatures(values, model=None):
+    """Every temperature finite, above every material's WLF asymptote, with a finite shift factor."""
+    if values is None or model is None:
+        return values
+    import numpy as np
+
+    try:  # the model reports a temperature below a WLF asymptote as field "temperature"
+        with np.errstate(over="ignore"):
+            shifts = model.shift_factors(values)
+    except InputError as err:
+        raise InputError("--temperature", err.message) from None
+    if not np.all(np.isfinite(shifts)):
+        bad = values[int(np.argmax(~np.all(np.isfinite(shifts), axis=0)))]
+        raise InputError("--temperature",
+                         f"{bad:g} °C is too close to the WLF asymptote: the shift factor overflows")
+    return values
+
+
+def _plausibility(model, quiet: bool, omega1=None):
+    if quiet:
+        return
+    from .plausibility import notes
+
+    for note in notes(model, omega1):
+        _warn(note)
+
+
+def _plot_targets(path, model_path):
+    """Check ``--plot FILE`` before computing (format, folder, not the model file)."""
+    if path is None:
+        return None
+    from .files import check_plot_path
+
+    return check_plot_path(path, "--plot", protect=(model_path,))
+
+
+def _strict_json(value):
+    """``value`` with every non-finite float as None: JSON that ``json.loads`` reads strictly."""
     import math
 
-    if value is not None and not math.isfinite(value):
-        raise InputError("--temperature", "must be finite")
-    if value is not None and model is not None:
-        import numpy as np
-
-        try:  # the model reports a temperature below a WLF asymptote as field "temperature"
-            with np.errstate(over="ignore"):
-                shifts = model.shift_factors([value])
-        except InputError as err:
-            raise InputError("--temperature", err.message) from None
-        if not np.all(np.isfinite(shifts)):
-            raise InputError("--temperature",
-                             f"{value:g} °C is too close to the WLF asymptote: the shift factor overflows")
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict_json(v) for v in value]
     return value
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+def _echo_json(obj):
+    click.echo(json.dumps(_strict_json(obj), indent=2, allow_nan=False))
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]},
+             epilog="Exit status: 0 success; 1 solver failure or skipped sweep points; 2 a mistake in the input "
+                    "(one line naming the option or field); 3 an internal or resource error. "
+                    "`vedamp --debug COMMAND ...` shows the traceback of an internal error.")
 @click.version_option(package_name="vedamp")
-def cli():
+@click.option("--debug", is_flag=True, help="Show the traceback of an internal error.")
+def cli(debug):
     """Dynamics of structures with temperature-dependent fractional VE dampers and inerters.
 
     Start with `vedamp demo`, or `vedamp example > model.toml` and then
@@ -75,7 +142,7 @@ def cli():
 
 @cli.command()
 @click.argument("model", metavar="MODEL")
-@click.option("--temperature", "-T", type=float, default=None, help="Temperature in °C (default: the model's).")
+@click.option("--temperature", "-T", default=None, metavar="T", help=TEMPERATURE_HELP)
 @click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
 @click.option("--all", "every", is_flag=True,
               help="Every eigenvalue with Im s >= 0 in the region: structural modes, damper modes and "
@@ -87,71 +154,108 @@ def cli():
 @click.option("--lowest", type=int, default=None, metavar="K",
               help="Only the K modes continued from the K lowest undamped modes (sparse shift-invert "
                    "for large models; required above 500 degrees of freedom).")
-def modes(model, temperature, fmt, every, region, lowest):
-    """Natural frequencies, damping ratios and sum of drifts of MODEL (a TOML file).
+@click.option("--method", default=None, metavar="NAME",
+              help="Solver: continuation (default) or exact (rational alpha); with --all: contour (default) "
+                   "or exact.")
+@click.option("--plot", "plot_path", default=None, metavar="FILE",
+              help="Save a figure of the mode shapes (or, with --all, the eigenvalues) (.png, .svg, .pdf).")
+@click.option("--quiet", "-q", is_flag=True, help="No warnings about implausible magnitudes.")
+def modes(model, temperature, fmt, every, region, lowest, method, plot_path, quiet):
+    """Natural frequencies, damping ratios, mode shapes and sum of drifts of MODEL (a TOML file).
 
+    With several temperatures: one table per temperature (a JSON list).
     With --all: every eigenvalue in a region, each classified as structural,
     damper or overdamped (a real root).
     """
-    from .modal import modes as solve
-
     if region is not None and not every:
         raise InputError("--region", "needs --all")
+    temps = _temperatures(temperature)
+    targets = _plot_targets(plot_path, model)
+    m = _load(model)
+    temps = _check_temperatures(temps, m) or [m.temperature]
     if every:
-        from .spectrum import parse_region, spectrum
+        from .spectrum import parse_region, spectra_at
 
         rect = None if region is None else parse_region(region, "--region")
-        m = _load(model)
-        try:
-            result = spectrum(m, _check_temperature(temperature, m), rect, lowest=lowest)
-        except InputError as err:
-            if err.field != "region":
-                raise
-            raise InputError("--region", err.message) from None
-        click.echo(result.to_json(indent=2) if fmt == "json" else result.table())
-        return
-    m = _load(model)
-    result = solve(m, _check_temperature(temperature, m), lowest=lowest)
-    if fmt == "json":
-        click.echo(result.to_json(indent=2))
+        results = spectra_at(m, temps, rect, lowest=lowest, method=method)
     else:
-        click.echo(result.table())
+        from .modal import modes_at
+
+        results = modes_at(m, temps, lowest=lowest, method=method)
+        _plausibility(m, quiet, results[0].modes[0].undamped_omega)
+    if fmt == "json":
+        _echo_json(results[0].to_dict() if len(results) == 1 else [r.to_dict() for r in results])
+    else:
+        click.echo("\n\n".join(r.table() for r in results))
+    if targets is not None:
+        from .plotting import plot_mode_shapes, plot_spectrum, save_figure
+
+        if every:
+            for r, t in zip(results, temps):
+                fig = plot_spectrum(r)
+                save_figure(fig, plot_path if len(results) == 1 else _numbered(plot_path, t))
+        else:
+            save_figure(plot_mode_shapes(results, title=f"Mode shapes of {os.path.basename(model)} "
+                                                        "(largest component 1)"), plot_path)
+
+
+def _numbered(path, temperature):
+    root, ext = os.path.splitext(path)
+    return f"{root}_{temperature:g}C{ext}"
 
 
 @cli.command()
 @click.argument("model", metavar="MODEL")
-@click.option("--temperature", "-T", type=float, default=None, help="Temperature in °C (default: the model's).")
+@click.option("--temperature", "-T", default=None, metavar="T", help=TEMPERATURE_HELP)
 @click.option("--omega", required=True, metavar="START:STOP:N",
               help="Excitation frequencies in rad/s: N points from START to STOP.")
 @click.option("--format", "fmt", type=click.Choice(["table", "csv"]), default="table", show_default=True)
-def frf(model, temperature, omega, fmt):
+@click.option("--plot", "plot_path", default=None, metavar="FILE",
+              help="Save a figure of the drift FRFs and their sum (.png, .svg, .pdf).")
+@click.option("--quiet", "-q", is_flag=True, help="No warnings about implausible magnitudes.")
+def frf(model, temperature, omega, fmt, plot_path, quiet):
     """Frequency response of MODEL to unit harmonic ground acceleration.
 
     Displacements |H_i| (s^2), drifts |H_i - H_(i-1)| (or |H_j - H_i| of the
-    structure's drift pairs) and their sum, per frequency.
+    structure's drift pairs) and their sum, per frequency.  With several
+    temperatures the CSV starts with a temperature column.
     """
     import numpy as np
 
+    from .ranges import parse_range
     from .response import frequency_response
 
     start, stop, count = parse_range(omega, "--omega")
     if start < 0 or stop < 0:
         raise InputError("--omega", "frequencies must not be negative")
+    temps = _temperatures(temperature)
+    targets = _plot_targets(plot_path, model)
     m = _load(model)
-    try:
-        res = frequency_response(m, np.linspace(start, stop, count), _check_temperature(temperature, m))
-    except InputError as err:
-        if err.field != "omega":
-            raise
-        raise InputError("--omega", err.message) from None
+    temps = _check_temperatures(temps, m) or [m.temperature]
+    _plausibility(m, quiet)
+    w = np.linspace(start, stop, count)
+    results = [frequency_response(m, w, T) for T in temps]
+    several = len(results) > 1
     if fmt == "csv":
-        click.echo(res.to_csv(), nl=False)
-        return
-    n = m.n
-    header = ["omega [rad/s]"] + [f"|H_{i}|" for i in range(1, n + 1)] + ["S_m [s^2]"]
-    click.echo("  ".join(f"{h:>12}" for h in header))
-    for w, H, sm in zip(res.omega, np.abs(res.displacement), res.sum_of_drifts):
-        click.echo("  ".join(f"{v:>12.6g}" for v in [w, *H, sm]))
+        from .results import csv_text
+
+        columns = (["temperature"] if several else []) + results[0].columns()
+        rows = [([r.temperature] if several else []) + list(row) for r in results for row in r.table_rows()]
+        click.echo(csv_text(columns, rows), nl=False)
+    else:
+        n = m.n
+        header = (["T [°C]"] if several else []) + ["omega [rad/s]"] + [f"|H_{i}|" for i in range(1, n + 1)] \
+            + ["S_m [s^2]"]
+        click.echo("  ".join(f"{h:>12}" for h in header))
+        for r in results:
+            for wk, H, sm in zip(r.omega, np.abs(r.displacement), r.sum_of_drifts):
+                lead = [r.temperature] if several else []
+                click.echo("  ".join(f"{v:>12.6g}" for v in [*lead, wk, *H, sm]))
+    if targets is not None:
+        from .plotting import plot_frf, save_figure
+
+        save_figure(plot_frf(results, title=f"Drift FRFs of {os.path.basename(model)} "
+                                            "(unit harmonic ground acceleration)"), plot_path)
 
 
 @cli.command()
@@ -174,8 +278,9 @@ def example(name, output):
 
 
 @cli.command()
-@click.option("--temperature", "-T", "temperatures", type=float, multiple=True,
-              help="Temperatures in °C (repeatable; default 0, 12, 20, 30, 40).")
+@click.option("--temperature", "-T", "temperatures", multiple=True, metavar="T",
+              help="Temperatures in °C: a value, a list 0,10,20 or a range START:STOP:N (repeatable; "
+                   "default 0, 12, 20, 30, 40).")
 def demo(temperatures):
     """The paper's five-storey frame with each of the six damper models.
 
@@ -184,103 +289,130 @@ def demo(temperatures):
     """
     from .demo import paper_model, run_demo
 
-    if temperatures:
-        model = paper_model()
-        for t in temperatures:
-            _check_temperature(t, model)
-    click.echo(run_demo(list(temperatures) or None))
+    temps = [t for text in temperatures for t in _temperatures(text)]
+    if temps:
+        _check_temperatures(temps, paper_model())
+    click.echo(run_demo(temps or None))
+
+
+def _vary_axes(vary) -> dict:
+    """``--vary NAME=VALUES`` options as a dict; a name given twice is a mistake, not a silent override."""
+    from .studies import parse_vary
+
+    axes = {}
+    for text in vary:
+        name, values = parse_vary(text)
+        if name in axes:
+            raise InputError(f"--vary {name}", "is given twice: vary each parameter once")
+        axes[name] = values
+    return axes
+
+
+def _local_executor(workers: int, quiet: bool):
+    """A process pool of at most the usable cores (None for one worker)."""
+    if workers < 1:
+        raise InputError("--workers", f"must be at least 1, got {workers}")
+    from .workers import local_pool, usable_cores
+
+    cores = usable_cores()
+    if workers > cores:
+        if not quiet:
+            _warn(f"--workers {workers}: this machine has {cores} usable cores; using {cores}")
+        workers = cores
+    return local_pool(workers) if workers > 1 else None
 
 
 @cli.command()
 @click.argument("model", metavar="MODEL")
-@click.option("--temperature", "-T", "temperature", metavar="START:STOP:N", default=None,
-              help="Temperatures in °C: N points from START to STOP (default: the model's temperature).")
+@click.option("--temperature", "-T", "temperature", metavar="T", default=None, help=TEMPERATURE_HELP)
 @click.option("--vary", "vary", metavar="NAME=START:STOP:N", multiple=True,
-              help="Also vary a model-file field, e.g. dampers[1].b1=1000:5000:5 or "
-                   "structure.stiffnesses[1]=2e6:3e6:3 (repeatable; NAME=v1,v2,... also works).")
+              help="Also vary a model parameter, e.g. dampers[1].b1=1000:5000:5 or "
+                   "structure.stiffnesses[1]=2e6,3e6 (repeatable; NAME=v1,v2,... also works).")
 @click.option("--format", "fmt", type=click.Choice(["table", "csv"]), default="table", show_default=True)
-@click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
-              help="Write the CSV table to FILE (updated atomically as the sweep goes).")
+@click.option("--output", "-o", default=None, metavar="FILE",
+              help="Write the CSV table to FILE (updated atomically as the sweep goes; with status and "
+                   "fingerprint columns).")
 @click.option("--resume", is_flag=True, help="Keep the rows already in --output and compute the rest.")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+@click.option("--plot", "plot_path", default=None, metavar="FILE",
               help="Save a figure of omega_1, S_m, gamma_1, gamma_2 (.png, .svg, .pdf).")
-@click.option("--workers", type=int, default=1, show_default=True, help="Local worker processes.")
-@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
+@click.option("--workers", type=int, default=1, show_default=True, help="Local worker processes (at most the cores).")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar, no warnings.")
 @click.option("--lowest", type=int, default=None, metavar="K",
               help="Only the K modes continued from the K lowest undamped modes (columns omega_1..K; "
                    "required above 500 degrees of freedom).")
-def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest):
-    """Sweep MODEL over temperatures and any model-file parameters.
+@click.option("--on-error", "on_error", type=click.Choice(["skip", "raise"]), default="skip", show_default=True,
+              help="skip: a point the solver cannot do gets an empty row and a status (exit 1 at the end); "
+                   "raise: stop there.")
+def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error):
+    """Sweep MODEL over temperatures and any model parameters.
 
     CSV columns: the varied parameters, temperature, omega_1..n,
-    damping_ratio_1..n, sum_of_drifts (n = K with --lowest K).
+    damping_ratio_1..n, sum_of_drifts (n = K with --lowest K), status.
     """
-    import numpy as np
+    from .files import OutputLock, check_output
+    from .studies import sweep as run_sweep
 
-    from .studies import parse_vary, sweep as run_sweep
-
-    if workers < 1:
-        raise InputError("--workers", f"must be at least 1, got {workers}")
     if resume and output is None:
         raise InputError("--resume", "needs --output FILE")
+    temps = _temperatures(temperature)
+    axes = _vary_axes(vary)
+    if output is not None:
+        check_output(output, "--output", protect=(model,))
+    targets = _plot_targets(plot_path, model)
     m = _load(model)
-    temps = None
-    if temperature is not None:
-        start, stop, count = parse_range(temperature, "--temperature")
-        temps = np.linspace(start, stop, count)
-        for value in (start, stop):
-            _check_temperature(value, m)
-    axes = dict(parse_vary(v) for v in vary)
+    _check_temperatures(temps, m)
+    _plausibility(m, quiet)
+    executor = _local_executor(workers, quiet)
     progress = not quiet and sys.stderr.isatty()
-    executor = None
-    if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(max_workers=workers)
     n_temps = 1 if temps is None else len(temps)
-    n_points = int(np.prod([len(v) for v in axes.values()])) if axes else 1
+    n_points = 1
+    for values in axes.values():
+        n_points *= len(values)
     chunk = None
-    if workers > 1 and n_points < 2 * workers:
+    if executor is not None and n_points < 2 * workers:
         chunk = max(1, -(-n_temps // (4 * workers)))
+    lock = OutputLock(output, "--output") if output is not None else None
     try:
+        if lock is not None:
+            lock.acquire()
         result = run_sweep(m, temps, axes, executor=executor, chunk_size=chunk, progress=progress,
-                           output=output, resume=resume, lowest=lowest)
+                           output=output, resume=resume, lowest=lowest, on_error=on_error)
+    except InputError as err:
+        if err.field in axes or err.field.startswith(("dampers", "layers", "structure", "materials")):
+            raise InputError(f"--vary {err.field}", err.message) from None
+        raise
     except KeyboardInterrupt:
         where = f"; the rows done are in {output} (rerun with --resume)" if output else ""
         _fail(f"interrupted{where}", 130)
     finally:
         if executor is not None:
             executor.shutdown(cancel_futures=True)
-    if plot_path is not None:
-        from pathlib import Path
-
-        result.plot(plot_path, title=f"vedamp sweep of {Path(model).name} (first two modes; "
-                                     f"γ > 1: overdamped pair)")
+        if lock is not None:
+            lock.release()
     if output is not None:
         click.echo(f"wrote {len(result)} rows to {output}", err=True)
-        return
-    if fmt == "csv":
+    elif fmt == "csv":
         click.echo(result.to_csv(), nl=False)
     else:
         click.echo(result.table())
+    if targets is not None:
+        result.plot(plot_path, title=f"vedamp sweep of {os.path.basename(model)} (first two modes; "
+                                     f"γ > 1: overdamped pair)")
+    if result.skipped:
+        click.echo(f"vedamp: {result.skipped} of {len(result)} points skipped (see the status column)", err=True)
+        sys.exit(EXIT_SOLVER_ERROR)
 
 
 @cli.command()
 @click.option("--output", "-o", type=click.Path(file_okay=False), default="paper-figures", show_default=True,
               help="Folder for the figures (PNG, SVG) and their data (CSV).")
-@click.option("--workers", type=int, default=1, show_default=True, help="Local worker processes.")
+@click.option("--workers", type=int, default=1, show_default=True, help="Local worker processes (at most the cores).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bars.")
 def paper(output, workers, quiet):
     """The reference paper's studies: figures 4-7 and the damper placement."""
     from .paper import run_paper
 
-    if workers < 1:
-        raise InputError("--workers", f"must be at least 1, got {workers}")
-    executor = None
-    if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(max_workers=workers)
+    executor = _local_executor(workers, quiet)
     try:
         study = run_paper(output, executor=executor, progress=not quiet and sys.stderr.isatty())
     finally:
@@ -290,10 +422,34 @@ def paper(output, workers, quiet):
         click.echo(str(f))
 
 
+def _internal_error(err: BaseException, debug: bool):
+    if debug:
+        import traceback
+
+        traceback.print_exception(err)
+    if isinstance(err, MemoryError):
+        message = "out of memory (the problem is too large for this machine: try --lowest, fewer points, or a region)"
+    else:
+        first = (str(err).strip().splitlines() or [""])[0]
+        message = f"internal error: {type(err).__name__}: {first}"
+    _fail(_printable(message)[:400] + ("" if debug else " (rerun with --debug for the traceback)"),
+          EXIT_INTERNAL_ERROR)
+
+
 def main(argv=None):
     """Entry point of the ``vedamp`` script."""
+    import warnings
+
+    import numpy as np
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv or bool(os.environ.get("VEDAMP_DEBUG"))
+    argv = [a for a in argv if a != "--debug"]
     try:
-        status = cli.main(args=argv, prog_name="vedamp", standalone_mode=False)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            # results are checked for non-finite values where they are made; no RuntimeWarning reaches the user
+            warnings.simplefilter("ignore", RuntimeWarning)
+            status = cli.main(args=argv, prog_name="vedamp", standalone_mode=False)
         if isinstance(status, int) and status:
             sys.exit(status)
     except click.exceptions.NoArgsIsHelpError as err:  # pragma: no cover - click >= 8.2
@@ -311,9 +467,15 @@ def main(argv=None):
     except InputError as err:  # one line, even if a key in the file holds a newline
         _fail(_user_message(err), EXIT_USER_ERROR)
     except ConvergenceError as err:
-        _fail(f"solver did not converge: {err}", EXIT_SOLVER_ERROR)
+        _fail(_printable(f"solver did not converge: {err}"), EXIT_SOLVER_ERROR)
+    except VedampError as err:  # e.g. a missing optional library: the user can act on it
+        _fail(_printable(str(err)), EXIT_USER_ERROR)
     except BrokenPipeError:  # pragma: no cover - e.g. `vedamp frf ... | head`
         sys.exit(0)
+    except KeyboardInterrupt:
+        _fail("interrupted", 130)
+    except (Exception, MemoryError, RecursionError) as err:
+        _internal_error(err, debug)
 
 
 if __name__ == "__main__":  # pragma: no cover

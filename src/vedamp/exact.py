@@ -77,7 +77,7 @@ def _common_q(model, max_denominator=24):
     return q
 
 
-def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpectrum:
+def exact_eigenvalues(model, temperature=None, q: int | None = None, homotopy: float = 1.0) -> ExactSpectrum:
     """All eigenvalues of ``model`` on the principal sheet, by linearisation.
 
     Parameters
@@ -89,6 +89,12 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
         Denominator of the fractional orders; found from the networks if
         omitted (a ValueError if some order is not rational with a
         denominator of at most 24).
+    homotopy : float
+        The continuation's homotopy parameter ``t``: the damping terms (inherent
+        damping, the networks of parallel groups and layers, the numerator
+        rows of series groups) are scaled by ``t`` as in
+        :meth:`vedamp.nep.split.SplitOperator` (1: the damped structure; 0:
+        the undamped one with the dampers' own roots).
 
     Returns
     -------
@@ -125,8 +131,9 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
     st = model.structure
     A[2 * q][:n, :n] += as_dense(st.mass)
     A[0][:n, :n] += as_dense(st.stiffness)
+    t = float(homotopy)
     if st.damping is not None:
-        A[q][:n, :n] += as_dense(st.damping)
+        A[q][:n, :n] += t * as_dense(st.damping)
     # balance: z = rho * zeta with rho = omega_ref^(1/q); internal rows and
     # variables scaled by the size of N and D at s = i omega_ref
     omega_ref = float(model.undamped_modes()[0][0])
@@ -141,7 +148,7 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
         d_ref = abs(np.polyval(den[::-1], zref)) or 1.0
         A[0][:n, row:row + m] += (n_ref / d_ref) * U
         for j, c in enumerate(num):
-            A[j][row:row + m, :n] -= (c / n_ref) * SUt
+            A[j][row:row + m, :n] -= (t * c / n_ref) * SUt
         for j, c in enumerate(den):
             A[j][row:row + m, row:row + m] += (c / d_ref) * np.eye(m)
         row += m
@@ -150,7 +157,7 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
             continue
         num, den = polys[k]
         for j, c in enumerate(num / den[0]):  # networks without poles have D = 1
-            A[j][:n, :n] += c * as_dense(term.matrix)
+            A[j][:n, :n] += t * c * as_dense(term.matrix)
     zeta, V = polynomial_eigenvalues([a * rho**k for k, a in enumerate(A)], vectors=True)
     z = rho * zeta
     scale = max(np.max(np.abs(z)), 1.0) if len(z) else 1.0
@@ -161,3 +168,287 @@ def exact_eigenvalues(model, temperature=None, q: int | None = None) -> ExactSpe
     s = z**q
     order = np.lexsort((s.real, np.round(s.imag, 12)))
     return ExactSpectrum(s[order], V[:n, order], q)
+
+
+# -- modes and spectra by the exact linearisation (the "exact" methods of vedamp.solvers) ------------------
+
+
+@dataclass(frozen=True)
+class ExactTrackOptions:
+    """Steps of :func:`exact_modes` in the homotopy parameter ``t``.
+
+    Parameters
+    ----------
+    initial_step, max_step, min_step : float
+        Steps in ``t`` (dimensionless); halved on an ambiguous match, grown by
+        ``growth`` on a clear one.
+    growth : float
+    clarity : float
+        A match is clear when the eigenvalue taken is at most ``clarity``
+        times as far from the prediction as the next nearest one (0.25: the
+        prediction error is a quarter of the spacing, so a neighbour cannot
+        be mistaken for it).
+    pair_clarity : float
+        A pair meets the real axis when its two real roots are at most this
+        share of the distance to any other eigenvalue from the prediction.
+    min_mac, mac_margin : float
+        Where two eigenvalues are about equally near (a crossing), the one
+        whose eigenvector has MAC at least ``min_mac`` with the previous one,
+        and ``mac_margin`` more than the other's, is taken.
+    real_tol : float
+        An eigenvalue with ``|Im s| ≤ real_tol |s|`` is real.
+    """
+
+    initial_step: float = 0.02
+    max_step: float = 0.1
+    min_step: float = 1e-9
+    growth: float = 1.5
+    clarity: float = 0.25
+    pair_clarity: float = 0.5
+    min_mac: float = 0.8
+    mac_margin: float = 0.3
+    real_tol: float = 1e-9
+
+
+def _upper(spec: ExactSpectrum, real_tol: float):
+    """Eigenvalues with Im s ≥ 0 (real ones made exactly real) and their structural vectors."""
+    s, V = spec.eigenvalues, spec.vectors
+    keep = s.imag >= -real_tol * np.abs(s)
+    s, V = s[keep].copy(), V[:, keep]
+    real = np.abs(s.imag) <= real_tol * np.abs(s)
+    s[real] = s[real].real
+    return s, V, real
+
+
+class _Tracker:
+    """One mode followed through exact spectra: a complex eigenvalue, or the two real roots of its pair."""
+
+    def __init__(self, s0, vector):
+        self.values = [complex(s0)]      # one value, or two real roots once the pair has met
+        self.vectors = [vector]
+        self.previous = None
+        self.index = []
+        self.met_at = None
+
+    @property
+    def pair(self) -> bool:
+        return len(self.values) == 2
+
+    def predicted(self, ratio):
+        if self.previous is None or len(self.previous) != len(self.values):
+            return list(self.values)
+        return [v + (v - p) * ratio for v, p in zip(self.values, self.previous)]
+
+
+def _mac(a, b) -> float:
+    den = float(np.vdot(a, a).real * np.vdot(b, b).real)
+    return float(abs(np.vdot(a, b)) ** 2 / den) if den > 0 else 0.0
+
+
+def _match(trackers, cands, V, real, ratio, opt):
+    """Candidate indices for every tracker's values at the next step, or None when a match is unclear.
+
+    Each value takes the eigenvalue nearest its prediction (a one-to-one
+    assignment).  Where another eigenvalue is about as near (eigenvalues
+    crossing — real roots of decoupled, classically damped modes cross
+    freely — or a tight cluster of real roots), the eigenvectors decide:
+    among the near ones, a one-to-one assignment maximising the MAC with the
+    previous eigenvectors, accepted only where each choice is clearly the
+    most similar.  A complex eigenvalue that lands on the real axis takes,
+    with it, the real eigenvalue nearest it: the pair has met.  Otherwise
+    the step is refused (and halved by the caller).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    slots, owner, vecs = [], [], []
+    for k, tr in enumerate(trackers):
+        for v, vec in zip(tr.predicted(ratio), tr.vectors):
+            slots.append(v)
+            owner.append(k)
+            vecs.append(vec)
+    slots = np.array(slots, dtype=complex)
+    if len(cands) < len(slots):
+        return None
+    scale = np.maximum(np.abs(slots), 1e-300)
+    cost = np.abs(slots[:, None] - cands[None, :]) / scale[:, None]
+    rows, cols = linear_sum_assignment(cost)
+    taken = dict(zip(rows, cols))
+    meeting = {i for i in taken if real[taken[i]] and not trackers[owner[i]].pair}
+    unclear = {}
+    for i, j in taken.items():
+        if i in meeting or cost[i, j] <= 1e-9:
+            continue
+        # the other root of the same pair, and modes started at the same point (a repeated frequency)
+        mates = {taken[m] for m in taken
+                 if m != i and (owner[m] == owner[i] or abs(slots[m] - slots[i]) <= 1e-9 * scale[i])}
+        near = [c for c in range(len(cands)) if c != j and c not in mates and cost[i, c] * opt.clarity < cost[i, j]]
+        if near:
+            unclear[i] = [j, *near]
+    if unclear:
+        ids = list(unclear)
+        group = sorted({c for cs in unclear.values() for c in cs})
+        mac = np.array([[_mac(vecs[i], V[:, c]) if c in unclear[i] else -1.0 for c in group] for i in ids])
+        r, c = linear_sum_assignment(-mac)
+        for a, b in zip(r, c):
+            others = [mac[a, x] for x in range(len(group)) if x != b and mac[a, x] >= 0]
+            if mac[a, b] < opt.min_mac or (others and mac[a, b] < max(others) + opt.mac_margin):
+                return None
+            taken[ids[a]] = group[b]
+        if len(set(taken.values())) < len(taken):
+            return None
+    used = set(taken.values())
+    out = [[] for _ in trackers]
+    for i, k in enumerate(owner):
+        j = taken[i]
+        if i in meeting:
+            # the pair meets the real axis: its two roots are the two real eigenvalues nearest the prediction
+            reals = [c for c in np.argsort(cost[i]) if real[c] and c != j and c not in used][:1]
+            if not reals:
+                return None
+            second = reals[0]
+            rest = [cost[i, c] for c in range(len(cands)) if c not in (j, second) and c not in used]
+            if max(cost[i, j], cost[i, second]) > opt.pair_clarity * (min(rest) if rest else np.inf):
+                return None
+            used.add(second)
+            out[k] = [j, second]
+            continue
+        out[k].append(j)
+    return out
+
+
+def _follow(model, temperature, omega0, q, opt: ExactTrackOptions):
+    """Branches (as :class:`~vedamp.nep.continuation.Branch`) of the undamped modes ``omega0``, by exact spectra."""
+    from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, Branch
+
+    fractional = q > 1
+    phi = model.undamped_modes()[1]
+    trackers = [_Tracker(1j * w, phi[:, i]) for i, w in enumerate(omega0)]
+    t, h, h_prev = 0.0, opt.initial_step, None
+    vectors = None
+    while t < 1.0:
+        step = min(h, 1.0 - t)
+        spec = exact_eigenvalues(model, temperature, q, homotopy=t + step)
+        cands, V, real = _upper(spec, opt.real_tol)
+        ratio = step / h_prev if h_prev else 0.0
+        got = _match(trackers, cands, V, real, ratio, opt)
+        if got is None:
+            h = step / 2.0
+            if h < opt.min_step:
+                near_cut = [tr for tr in trackers if not tr.pair and fractional
+                            and abs(tr.values[0].imag) < 0.05 * abs(tr.values[0]) and tr.values[0].real < 0]
+                if near_cut:
+                    for tr in near_cut:
+                        tr.met_at = "cut"
+                    trackers_left = [tr for tr in trackers if tr.met_at != "cut"]
+                    if not trackers_left:
+                        break
+                    for tr in near_cut:
+                        tr.values = [tr.values[0]]
+                    # follow the others; the ones in the cut keep their last value
+                    trackers = [tr if tr.met_at != "cut" else tr for tr in trackers]
+                    h = opt.initial_step
+                    continue
+                return [Branch(FAILED, tr.values[0], np.zeros(model.n, complex), t,
+                               message=f"exact tracking stopped at homotopy parameter t = {t:.4g}: eigenvalues of "
+                                       "several modes are too close to tell which continues where (their "
+                                       "eigenvectors cannot decide either); the continuation method follows "
+                                       "each by Newton's method") for tr in trackers]
+            continue
+        for tr, idx in zip(trackers, got):
+            if tr.met_at == "cut":
+                continue
+            new = [cands[j] for j in idx]
+            if len(new) == 2 and not tr.pair:
+                tr.met_at = t + step
+            tr.previous, tr.values = (tr.values if len(new) == len(tr.values) else None), new
+            tr.index = idx
+            tr.vectors = [V[:, j] for j in idx]
+        vectors = V
+        t += step
+        h_prev = step
+        h = min(step * opt.growth, opt.max_step)
+    out = []
+    for tr in trackers:
+        if tr.met_at == "cut":
+            out.append(Branch(BRANCH_CUT, complex(tr.values[0].real, 0.0), np.zeros(model.n, complex), 1.0,
+                              message="the pair reached the branch cut of s^alpha (exact tracking)"))
+        elif tr.pair:
+            roots = sorted((float(v.real) for v in tr.values), key=abs)
+            order = sorted(range(2), key=lambda i: abs(tr.values[i]))
+            vecs = tuple(vectors[:, tr.index[i]] for i in order)
+            out.append(Branch(OVERDAMPED, complex(roots[0]), vecs[0], 1.0, real_roots=tuple(roots),
+                              real_vectors=vecs, message=f"the pair met on the real axis at t = {tr.met_at:.4g}"))
+        else:
+            out.append(Branch(CONVERGED, tr.values[0], vectors[:, tr.index[0]], 1.0))
+    return out
+
+
+def exact_modes(model, temperatures, options: ExactTrackOptions | None = None, lowest: int | None = None):
+    """Modes by the exact linearisation (the ``"exact"`` method of :func:`vedamp.modes_at`).
+
+    The homotopy ``t = 0 → 1`` of the continuation, followed through the
+    exact spectrum at each step (:func:`exact_eigenvalues` with
+    ``homotopy=t``) instead of Newton's method: each mode takes, at the next
+    step, the eigenvalue nearest its linear prediction, and the step is
+    halved until that choice is clear (:class:`ExactTrackOptions`).  A pair
+    that meets on the real axis continues as its two real roots.
+    Independent of :mod:`vedamp.nep.continuation`; for rational α and small
+    models.
+
+    Returns
+    -------
+    list of ModalResult
+    """
+    from .errors import ConvergenceError
+    from .modal import mode_count, modal_results, problem_temperatures
+    from .nep.continuation import FAILED
+
+    opt = options if isinstance(options, ExactTrackOptions) else ExactTrackOptions()
+    temps, _ = problem_temperatures(temperatures)
+    count = mode_count(model, lowest)
+    omega0 = model.undamped_modes()[0][:count]
+    q = _common_q(model)
+    branches = []
+    for T in temps:
+        got = _follow(model, T, omega0, q, opt)
+        for i, br in enumerate(got):
+            if br.status == FAILED:
+                where = "" if T is None else f" at {T:g} °C"
+                raise ConvergenceError(f"mode {i + 1}{where}: {br.message}", mode=i + 1, last=br)
+        branches += got
+    return modal_results(model, temps, branches, omega0)
+
+
+def exact_spectra(model, temperatures, region=None, options=None, lowest: int | None = None):
+    """Spectra by the exact linearisation (the ``"exact"`` method of :func:`vedamp.spectrum.spectra_at`).
+
+    Every eigenvalue of the linearisation inside the region; each one's
+    eigenvector of the model's augmented operator is its null vector (the
+    smallest singular vector of ``T(s)``), its residual that of the
+    operator.  The count reported as ``argument_principle_count`` is the
+    number of exact eigenvalues inside the region.
+    """
+    from .nep.contour import ArgumentPrinciple, ContourResult, ContourOptions
+    from .spectrum.solve import classified, search_region, structural_reference
+
+    opt = options if isinstance(options, ContourOptions) else ContourOptions()
+    temps, op_temps, modal, partial = structural_reference(model, temperatures, region, lowest)
+    mop = model.operator(op_temps)
+    split = mop.split.with_storage(sparse=False)
+    out = []
+    for p, T in enumerate(temps):
+        reg = search_region(model, region, T, split.real)
+        s = exact_eigenvalues(model, T).eigenvalues
+        if split.real:  # conjugates below the real axis are eigenvalues too
+            s = np.concatenate([s, np.conj(s[s.imag > 0])])
+        s = s[reg.contains(s)]
+        T_s, _, _ = split.matrices(s, np.ones(len(s)), np.full(len(s), p), "T")
+        vecs = np.array([np.linalg.svd(A)[2][-1].conj() for A in T_s]).reshape(len(s), split.size)
+        res = split.relative_residual(s, vecs, np.full(len(s), p)) if len(s) else np.zeros(0)
+        order = np.lexsort((s.real, s.imag))
+        s, vecs, res = s[order], vecs[order], res[order]
+        count = ArgumentPrinciple(complex(len(s)), len(s), 0)
+        result = ContourResult(reg, p, s, vecs, res, np.ones(len(s), bool), res <= opt.residual_tol,
+                               np.ones(len(s), bool), np.ones(1), len(s), count, 0)
+        out.append(classified(model, mop, result, modal[p], reg, T, split.real, partial))
+    return out

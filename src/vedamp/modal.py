@@ -26,11 +26,12 @@ from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, Continu
 from . import limits
 from .assembly import reduced_residuals
 from .response import sum_of_drifts_at
+from .results import Result
 
-__all__ = ["Mode", "ModalResult", "modes", "modes_at"]
+__all__ = ["Mode", "ModalResult", "modes", "modes_at", "continuation_modes", "modal_results", "mode_count"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Mode:
     """One mode of the damped structure.
 
@@ -41,7 +42,8 @@ class Mode:
     eigenvalue : complex
         ``s_i``, 1/s (for an overdamped mode, its real root of smaller magnitude).
     vector : ndarray of complex, shape (n,)
-        Mode shape on the structural degrees of freedom, largest entry 1.
+        Mode shape on the structural degrees of freedom, scaled so that its
+        largest component is ``1 + 0i`` (also :attr:`shape`).
     omega : float
         Natural frequency ``ω_i``, rad/s.
     damping_ratio : float
@@ -70,8 +72,27 @@ class Mode:
     reason: str = ""
     undamped_omega: float = math.nan
 
+    @property
+    def shape(self) -> np.ndarray:
+        """The mode shape, shape (n,): one complex amplitude per structural DOF, largest ``1 + 0i``."""
+        return self.vector
+
+    @property
+    def frequency_hz(self) -> float:
+        """``ω_i / 2π``, Hz."""
+        return self.omega / (2.0 * math.pi)
+
+    def __repr__(self):
+        flag = ", overdamped" if self.overdamped else ""
+        return (f"Mode({self.number}: s = {self.eigenvalue:.6g}, omega = {self.omega:.6g} rad/s, "
+                f"damping ratio = {self.damping_ratio:.4g}{flag})")
+
     def to_dict(self) -> dict:
-        """JSON-ready dictionary (the ``modes`` entries of ``vedamp modes --format json``)."""
+        """JSON-ready dictionary (the ``modes`` entries of ``vedamp modes --format json``).
+
+        ``"shape"`` lists one ``[re, im]`` per structural DOF, scaled so that
+        the largest component is ``[1, 0]``.
+        """
         out = {
             "mode": self.number,
             "eigenvalue": [float(self.eigenvalue.real), float(self.eigenvalue.imag)],
@@ -84,12 +105,17 @@ class Mode:
             out["real_roots"] = [float(r) for r in self.real_roots]
         if self.reason:
             out["reason"] = self.reason
+        out["shape"] = [[float(v.real), float(v.imag)] for v in self.vector]
         return out
 
 
-@dataclass(frozen=True)
-class ModalResult:
-    """All ``n`` modes of a model at one temperature.
+#: Above this many degrees of freedom the table of :meth:`ModalResult.table` leaves the mode shapes out.
+TABLE_SHAPES_UP_TO = 20
+
+
+@dataclass(frozen=True, repr=False)
+class ModalResult(Result):
+    """All modes of a model at one temperature (``n``, or the ``lowest`` asked for).
 
     Attributes
     ----------
@@ -99,11 +125,14 @@ class ModalResult:
         Mode 1 first.
     sum_of_drifts : float
         ``S_m(ω_1)`` of eq. 17, s² (m per m/s² of ground acceleration).
+    kind : str
+        The structure's kind (``"shear_frame"`` or ``"matrices"``), for pictures.
     """
 
     temperature: float | None
     modes: tuple
     sum_of_drifts: float
+    kind: str = "matrices"
 
     @property
     def eigenvalues(self) -> np.ndarray:
@@ -127,8 +156,10 @@ class ModalResult:
 
     @property
     def vectors(self) -> np.ndarray:
-        """Mode shapes as columns, shape (n, n)."""
+        """Mode shapes as columns, shape (n_dof, n_modes)."""
         return np.column_stack([m.vector for m in self.modes])
+
+    shapes = vectors
 
     def to_dict(self) -> dict:
         """JSON-ready dictionary (the output of ``vedamp modes --format json``)."""
@@ -142,8 +173,37 @@ class ModalResult:
         """The dictionary of :meth:`to_dict` as JSON text."""
         return json.dumps(self.to_dict(), **kwargs)
 
+    # -- the Result interface
+    def table_columns(self) -> list[str]:
+        """``temperature, mode, eigenvalue_re, eigenvalue_im, omega, frequency_hz, damping_ratio, overdamped,
+        residual, real_root_1, real_root_2`` (1/s, rad/s, Hz)."""
+        return ["temperature", "mode", "eigenvalue_re", "eigenvalue_im", "omega", "frequency_hz", "damping_ratio",
+                "overdamped", "residual", "real_root_1", "real_root_2"]
+
+    def table_rows(self) -> list:
+        """One row per mode."""
+        out = []
+        for m in self.modes:
+            roots = list(m.real_roots) if m.real_roots else [None, None]
+            out.append([self.temperature, m.number, m.eigenvalue.real, m.eigenvalue.imag, m.omega, m.frequency_hz,
+                        m.damping_ratio, m.overdamped, m.residual, *roots])
+        return out
+
+    def summary(self) -> str:
+        """``20 °C: 5 modes, omega_1 = 6.28 rad/s, gamma_1 = 0.0031, S_m = 4.7 s^2``."""
+        temp = "reference temperature" if self.temperature is None else f"{self.temperature:g} °C"
+        first = self.modes[0]
+        return (f"{temp}: {len(self.modes)} modes, omega_1 = {first.omega:.6g} rad/s, "
+                f"gamma_1 = {first.damping_ratio:.4g}, S_m = {self.sum_of_drifts:.4g} s^2")
+
+    def plot(self, path=None, modes=None, title=None):
+        """Mode shapes over the height (shear frames) or the DOFs; see :func:`vedamp.plotting.plot_mode_shapes`."""
+        from .plotting import plot_mode_shapes
+
+        return plot_mode_shapes([self], path=path, modes=modes, title=title)
+
     def table(self) -> str:
-        """A table for people."""
+        """A table for people: the modes, then (up to :data:`TABLE_SHAPES_UP_TO` DOFs) their shapes."""
         temp = "reference temperature of each material" if self.temperature is None else f"{self.temperature:g} °C"
         lines = [f"Temperature: {temp}",
                  f"{'mode':>4}  {'Re s [1/s]':>13}  {'Im s [1/s]':>13}  {'omega [rad/s]':>13}  "
@@ -155,19 +215,42 @@ class ModalResult:
                 note = "overdamped" + (f", real roots {m.real_roots[0]:.6g}, {m.real_roots[1]:.6g}"
                                        if m.real_roots else " (branch cut)")
             lines.append(f"{m.number:>4}  {m.eigenvalue.real:>13.6g}  {m.eigenvalue.imag:>13.6g}  "
-                         f"{m.omega:>13.6g}  {m.omega / (2 * math.pi):>9.4g}  {m.damping_ratio:>13.6g}  "
+                         f"{m.omega:>13.6g}  {m.frequency_hz:>9.4g}  {m.damping_ratio:>13.6g}  "
                          f"{res:>9}  {note}")
         lines.append(f"Sum of drifts S_m(omega_1) = {self.sum_of_drifts:.6g} s^2 "
                      f"(per unit ground acceleration, at omega_1 = {self.modes[0].omega:.6g} rad/s)")
+        lines.extend(self._shape_lines())
         return "\n".join(lines)
+
+    def _shape_lines(self) -> list[str]:
+        V = self.vectors
+        if V.shape[0] > TABLE_SHAPES_UP_TO:
+            return [f"Mode shapes: {V.shape[0]} DOFs each; see --format json (\"shape\") or --plot"]
+        what = "floor" if self.kind == "shear_frame" else "DOF"
+        heads = "".join(f"  {'mode ' + str(m.number):>9}" for m in self.modes)
+        out = [f"Mode shapes (largest component 1):", f"{what:>5}{heads}"]
+        for part, name in ((np.real, "Re"), (np.imag, "Im")):
+            block = part(V)
+            if name == "Im" and np.max(np.abs(block)) < 5e-5:
+                break
+            if name == "Im":
+                out.append("imaginary parts:")
+            for i, row in enumerate(block):
+                out.append(f"{i + 1:>5}" + "".join(f"  {v:>9.4f}" for v in row))
+        return out
 
     def __str__(self):
         return self.table()
 
 
 def _normalised(v):
+    """``v`` scaled so that its largest component is exactly ``1 + 0i``."""
     k = int(np.argmax(np.abs(v)))
-    return v / v[k] if v[k] != 0 else v
+    if v[k] == 0:
+        return v
+    out = np.asarray(v, dtype=complex) / v[k]
+    out[k] = 1.0
+    return out
 
 
 def _mode(number, br, n, residual, omega0):
@@ -191,22 +274,22 @@ def mode_count(model, lowest: int | None = None) -> int:
     Raises
     ------
     InputError
-        ``--lowest`` out of ``1..n``, or missing for a sparse model above
+        ``lowest`` out of ``1..n``, or missing for a model above
         :data:`vedamp.limits.ALL_MODES_LIMIT` degrees of freedom.
     """
     n = model.n
     if lowest is None:
-        if model.sparse and n > limits.ALL_MODES_LIMIT:
+        if n > limits.ALL_MODES_LIMIT:
             raise InputError("lowest", f"the model has {n} degrees of freedom: say how many of the lowest "
-                                         "modes to compute")
+                                       f"modes to compute (all {n} are out of reach)")
         return n
     if isinstance(lowest, bool) or not isinstance(lowest, (int, np.integer)) or not 1 <= lowest <= n:
         raise InputError("lowest", f"must lie in 1..{n}, got {lowest}")
     return int(lowest)
 
 
-def modes_at(model, temperatures, options: ContinuationOptions | None = None,
-             lowest: int | None = None) -> list[ModalResult]:
+def modes_at(model, temperatures, options=None, lowest: int | None = None,
+             method: str | None = None) -> list[ModalResult]:
     """Modes of ``model`` at several temperatures, solved as one batch.
 
     Parameters
@@ -214,11 +297,16 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None,
     model : Model
     temperatures : sequence of float or None
         °C.  ``[None]`` means every material at its reference temperature.
-    options : ContinuationOptions, optional
+    options : optional
+        Options of the method (:class:`~vedamp.nep.continuation.ContinuationOptions`
+        for the continuation).
     lowest : int, optional
-        Continue only the branches of the ``lowest`` lowest undamped modes
-        (all ``n`` by default; required for sparse models with more than
-        :data:`vedamp.limits.ALL_MODES_LIMIT` degrees of freedom).
+        Only the branches of the ``lowest`` lowest undamped modes (all ``n``
+        by default; required above :data:`vedamp.limits.ALL_MODES_LIMIT`
+        degrees of freedom).
+    method : str, optional
+        A name of :data:`vedamp.solvers.MODE_METHODS`: ``"continuation"``
+        (the default) or ``"exact"`` (rational α, small models).
 
     Returns
     -------
@@ -230,17 +318,30 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None,
     ConvergenceError
         When a branch fails; the message names the mode.
     InputError
-        A temperature at or below a material's WLF asymptote.
+        A temperature at or below a material's WLF asymptote; an unknown
+        method, or one that does not apply to the model (field ``method``).
     """
+    from .solvers import mode_method
+
+    solver = mode_method(method, model)
+    return solver.solve(model, list(temperatures), options, lowest)
+
+
+def problem_temperatures(temperatures):
+    """``(temperatures, array or None)``: a list of all numbers, or of all None (reference temperatures)."""
     temps = list(temperatures)
     if any(t is None for t in temps):
         if not all(t is None for t in temps):
             raise ValueError("temperatures must be all numbers or all None")
-        op_temps = None
-        n_problems = 1
-    else:
-        op_temps = np.asarray(temps, dtype=float)
-        n_problems = len(temps)
+        return temps, None
+    return temps, np.asarray(temps, dtype=float)
+
+
+def continuation_modes(model, temperatures, options: ContinuationOptions | None = None,
+                       lowest: int | None = None) -> list[ModalResult]:
+    """Modes by homotopy continuation from the undamped modes (the ``"continuation"`` method of :func:`modes_at`)."""
+    temps, op_temps = problem_temperatures(temperatures)
+    n_problems = 1 if op_temps is None else len(temps)
     count = mode_count(model, lowest)
     lowest = None if lowest is None else count
     mop = model.operator(op_temps)
@@ -258,7 +359,27 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None,
         if br.status == FAILED:
             where = "" if temps[b // n] is None else f" at {temps[b // n]:g} °C"
             raise ConvergenceError(f"mode {b % n + 1}{where}: {br.message}", mode=b % n + 1, last=br)
-    # residuals of every eigenpair (both roots of an overdamped pair) in one batch
+    return modal_results(model, temps, branches, omega0)
+
+
+def modal_results(model, temperatures, branches, omega0) -> list[ModalResult]:
+    """ModalResults from the ends of the branches of every mode at every temperature.
+
+    Computes the residuals of every eigenpair (both roots of an overdamped
+    pair) and the sum of drifts at each temperature's ω₁, in one batch each.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : list of float or None
+    branches : list of Branch
+        ``len(omega0)`` per temperature, mode 1 first (statuses converged,
+        overdamped or branch_cut).
+    omega0 : ndarray
+        Undamped frequencies the modes start from, rad/s.
+    """
+    temps, op_temps = problem_temperatures(temperatures)
+    n_dof, n = model.n, len(omega0)
     points, vectors, owner, point_temps = [], [], [], []
     for b, br in enumerate(branches):
         pairs = (zip(br.real_roots, br.real_vectors) if br.status == OVERDAMPED
@@ -277,11 +398,11 @@ def modes_at(model, temperatures, options: ContinuationOptions | None = None,
     omega1 = np.array([all_modes[k * n].omega for k in range(len(temps))])
     sm = sum_of_drifts_at(model, omega1, op_temps)
     return [ModalResult(None if temps[k] is None else float(temps[k]), tuple(all_modes[k * n:(k + 1) * n]),
-                        float(sm[k])) for k in range(len(temps))]
+                        float(sm[k]), model.structure.kind) for k in range(len(temps))]
 
 
-def modes(model, temperature=None, options: ContinuationOptions | None = None,
-          lowest: int | None = None) -> ModalResult:
+def modes(model, temperature=None, options=None, lowest: int | None = None,
+          method: str | None = None) -> ModalResult:
     """Natural frequencies, damping ratios and mode shapes at one temperature.
 
     Parameters
@@ -292,9 +413,11 @@ def modes(model, temperature=None, options: ContinuationOptions | None = None,
     options : ContinuationOptions, optional
     lowest : int, optional
         Only the modes continued from the ``lowest`` lowest undamped modes.
+    method : str, optional
+        See :func:`modes_at`.
 
     Returns
     -------
     ModalResult
     """
-    return modes_at(model, [model.resolve_temperature(temperature)], options, lowest)[0]
+    return modes_at(model, [model.resolve_temperature(temperature)], options, lowest, method)[0]

@@ -17,7 +17,6 @@ text (``network = "series(spring(1e5), springpot(2e4, 0.5))"``,
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import sys
 import tomllib
@@ -26,6 +25,7 @@ from pathlib import Path
 
 from .errors import InputError
 from .files import MODEL_FILE_MAX_BYTES, read_text_file
+from .hints import closest, did_you_mean
 from .model import DamperGroup, Layer, Model
 from .rheology import NAMED_MODELS, make_model, parse_network
 from .structure import Structure, check_definite, shear_frame
@@ -118,8 +118,8 @@ def write_example(name: str, directory) -> Path:
 def _check_keys(table: dict, allowed: set, where: str):
     for key in table:
         if key not in allowed:
-            close = difflib.get_close_matches(key, sorted(allowed), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else f"; expected one of {', '.join(sorted(allowed))}"
+            close = closest(key, sorted(allowed))
+            hint = f"; did you mean {close!r}?" if close else f"; expected one of {', '.join(sorted(allowed))}"
             name = f"{where}.{key}" if where else key
             raise InputError(name, f"unknown key{hint}")
 
@@ -331,8 +331,7 @@ def _network(spec, where):
         raise InputError(f"{where}.model",
                          f"is required: one of {', '.join(NAMED_MODELS)} (or give 'network' instead)")
     if not isinstance(name, str) or name not in NAMED_MODELS:
-        close = difflib.get_close_matches(str(name), list(NAMED_MODELS), n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
+        hint = did_you_mean(str(name), list(NAMED_MODELS))
         raise InputError(f"{where}.model",
                          f"unknown model {name!r}; expected one of {', '.join(NAMED_MODELS)}{hint}")
     params = {}

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_sweep", "save_figure", "LABELS"]
+__all__ = ["plot_sweep", "plot_mode_shapes", "plot_frf", "plot_spectrum", "save_figure", "LABELS"]
 
 #: Axis labels with units for the columns of a sweep table.
 LABELS = {
@@ -113,6 +113,152 @@ def plot_sweep(result, path=None, x=None, quantities=("omega_1", "sum_of_drifts"
         ax.set_visible(False)
     if title:
         fig.suptitle(title)
+    fig.tight_layout()
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def _figure_grid(count: int, width: float = 5.0, height: float = 4.2):
+    plt = _pyplot()
+    ncols = min(count, 3)
+    nrows = int(np.ceil(count / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows), squeeze=False)
+    for ax in list(axes.flat)[count:]:
+        ax.set_visible(False)
+    return fig, list(axes.flat)[:count]
+
+
+#: Most mode shapes :func:`plot_mode_shapes` draws in one panel by default.
+SHAPES_PER_PANEL = 6
+
+
+def plot_mode_shapes(results, path=None, modes=None, title=None):
+    """Mode shapes of one or more :class:`~vedamp.modal.ModalResult` (one panel per temperature).
+
+    A shear frame's shapes are drawn over the height (floor 0 is the ground,
+    where the displacement is 0); other structures' against the DOF number.
+    The real part is drawn, solid, scaled as stored (largest component
+    ``1 + 0i``); where a shape's imaginary part is visible it is drawn
+    dotted in the same colour.  The legend gives ω (rad/s) and γ.
+
+    Parameters
+    ----------
+    results : sequence of ModalResult
+    path : str or Path, optional
+        Where to save the figure.
+    modes : sequence of int, optional
+        Mode numbers to draw (the first :data:`SHAPES_PER_PANEL` by default).
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    results = list(results)
+    fig, axes = _figure_grid(len(results), 4.6, 5.2)
+    for ax, res in zip(axes, results):
+        chosen = [m for m in res.modes if (m.number in modes if modes else m.number <= SHAPES_PER_PANEL)]
+        frame = res.kind == "shear_frame"
+        for k, m in enumerate(chosen):
+            colour = f"C{k % 10}"
+            shape = m.shape
+            where = np.arange(0, len(shape) + 1) if frame else np.arange(1, len(shape) + 1)
+            re = np.concatenate([[0.0], shape.real]) if frame else shape.real
+            im = np.concatenate([[0.0], shape.imag]) if frame else shape.imag
+            label = rf"mode {m.number}: $\omega$ = {m.omega:.4g} rad/s, $\gamma$ = {m.damping_ratio:.3g}"
+            if m.overdamped:
+                label += " (overdamped)"
+            marker = "o" if len(shape) <= 30 else None
+            if frame:
+                ax.plot(re, where, color=colour, marker=marker, label=label)
+                if np.max(np.abs(im)) > 1e-3:
+                    ax.plot(im, where, color=colour, ls=":", lw=1.0)
+            else:
+                ax.plot(where, re, color=colour, marker=marker, label=label)
+                if np.max(np.abs(im)) > 1e-3:
+                    ax.plot(where, im, color=colour, ls=":", lw=1.0)
+        if frame:
+            ax.axvline(0.0, color="0.6", lw=0.8)
+            ax.set_xlabel("mode shape, real part (dotted: imaginary) [–]")
+            ax.set_ylabel("floor (0 = ground)")
+            ax.yaxis.get_major_locator().set_params(integer=True)
+        else:
+            ax.axhline(0.0, color="0.6", lw=0.8)
+            ax.set_xlabel("degree of freedom")
+            ax.set_ylabel("mode shape, real part (dotted: imaginary) [–]")
+        temp = "reference temperature" if res.temperature is None else f"T = {res.temperature:g} °C"
+        ax.set_title(temp)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small", loc="best")
+    fig.suptitle(title or "Mode shapes of the damped structure (largest component 1)")
+    fig.tight_layout()
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+#: Most drift curves :func:`plot_frf` labels in its legend.
+LEGEND_ENTRIES = 12
+
+
+def plot_frf(responses, path=None, title=None):
+    """Drift frequency responses ``|ΔH_i(ω)|`` (s²) of one or more :class:`~vedamp.response.FrequencyResponse`.
+
+    One panel per temperature: a line per drift (storey, or the structure's
+    drift pairs) and their sum ``S_m(ω)`` dashed, on a logarithmic axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    responses = list(responses)
+    fig, axes = _figure_grid(len(responses), 6.0, 4.2)
+    for ax, frf in zip(axes, responses):
+        drift = frf.drift
+        many = drift.shape[1] > LEGEND_ENTRIES
+        for i in range(drift.shape[1]):
+            label = None if many and i >= LEGEND_ENTRIES else f"drift {i + 1}"
+            ax.plot(frf.omega, drift[:, i], lw=1.0, label=label)
+        ax.plot(frf.omega, frf.sum_of_drifts, "k--", lw=1.2, label=r"sum of drifts $S_m(\omega)$")
+        if np.all(frf.sum_of_drifts > 0):
+            ax.set_yscale("log")
+        ax.set_xlabel(r"excitation frequency $\omega$ [rad/s]")
+        ax.set_ylabel(r"drift $|\Delta H_i(\omega)|$ [s²] (per unit ground acceleration)")
+        temp = "reference temperature" if frf.temperature is None else f"T = {frf.temperature:g} °C"
+        ax.set_title(temp)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="x-small", ncol=2)
+    fig.suptitle(title or "Drift frequency response to harmonic ground acceleration")
+    fig.tight_layout()
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_spectrum(spectrum, path=None, title=None):
+    """Eigenvalues of a :class:`~vedamp.spectrum.Spectrum` in the s-plane, by kind, with the region.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    markers = {"structural": "o", "damper": "s", "overdamped": "x"}
+    for kind, marker in markers.items():
+        values = np.array([e.value for e in spectrum.eigenvalues if e.kind == kind], dtype=complex)
+        if len(values):
+            ax.plot(values.real, values.imag, marker, ls="none", label=f"{kind} ({len(values)})")
+    r = spectrum.region
+    ax.plot([r.re0, r.re1, r.re1, r.re0, r.re0], [r.im0, r.im0, r.im1, r.im1, r.im0], color="0.6", lw=0.8,
+            label="region")
+    ax.set_xlabel(r"Re $s$ [1/s]")
+    ax.set_ylabel(r"Im $s$ [1/s]")
+    temp = "reference temperature" if spectrum.temperature is None else f"T = {spectrum.temperature:g} °C"
+    ax.set_title(title or f"Eigenvalues in the region ({temp})")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
     fig.tight_layout()
     if path is not None:
         save_figure(fig, path)

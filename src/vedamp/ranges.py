@@ -1,17 +1,23 @@
-"""``START:STOP:N`` ranges of the command line (``--omega``, ``--temperature``, ``--vary``)."""
+"""Values people type on the command line: one number, a list ``v1,v2,…`` or a range ``START:STOP:N``."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .errors import InputError
 
-__all__ = ["parse_range"]
+__all__ = ["parse_range", "parse_values", "MAX_POINTS"]
+
+#: Most points a range or list may hold (a grid of more asks for more memory than a machine has:
+#: ``-T 0:10:1000000000000`` once asked for 7.3 TiB).
+MAX_POINTS = 10_000_000
 
 
 def parse_range(text: str, option: str):
     """Parse ``START:STOP:N`` into ``(start, stop, n)``; raises InputError naming ``option``."""
-    parts = text.split(":")
+    parts = str(text).split(":")
     if len(parts) != 3:
         raise InputError(option, f"expected START:STOP:N, got {text!r}")
     try:
@@ -26,6 +32,40 @@ def parse_range(text: str, option: str):
         raise InputError(option, "START and STOP must be finite")
     if count < 1:
         raise InputError(option, f"N must be at least 1, got {count}")
+    if count > MAX_POINTS:
+        raise InputError(option, f"N = {count} points is more than the {MAX_POINTS} vedamp computes in one run")
     if count == 1 and start != stop:
         raise InputError(option, "with N = 1, START and STOP must be equal")
     return start, stop, count
+
+
+def parse_values(text: str, option: str) -> np.ndarray:
+    """Parse one number, a list ``v1,v2,…`` or a range ``START:STOP:N`` into an array of floats.
+
+    Parameters
+    ----------
+    text : str
+    option : str
+        Field named in errors.
+
+    Raises
+    ------
+    InputError
+        Not numbers, not finite, an empty list, or more than :data:`MAX_POINTS` values.
+    """
+    text = str(text).strip()
+    if ":" in text:
+        start, stop, count = parse_range(text, option)
+        return np.linspace(start, stop, count)
+    items = [v.strip() for v in text.split(",")]
+    if not text or any(not v for v in items):
+        raise InputError(option, f"expected a number, a list v1,v2,... or START:STOP:N, got {text!r}")
+    if len(items) > MAX_POINTS:
+        raise InputError(option, f"{len(items)} values are more than the {MAX_POINTS} vedamp computes in one run")
+    try:
+        values = [float(v) for v in items]
+    except ValueError:
+        raise InputError(option, f"expected a number, a list v1,v2,... or START:STOP:N, got {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise InputError(option, "values must be finite")
+    return np.array(values)

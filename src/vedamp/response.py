@@ -14,19 +14,19 @@ given by matrices may name its own drift pairs ``|H_j − H_i|`` instead
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import InputError
+from .results import Result
 from .structure import drifts_between, storey_pairs
 
 __all__ = ["FrequencyResponse", "frequency_response", "sum_of_drifts", "sum_of_drifts_at"]
 
 
-@dataclass(frozen=True)
-class FrequencyResponse:
+@dataclass(frozen=True, repr=False)
+class FrequencyResponse(Result):
     """Displacement response to unit harmonic ground acceleration.
 
     Attributes
@@ -71,13 +71,27 @@ class FrequencyResponse:
         """The CSV table as a float array, shape (W, n + P + 2)."""
         return np.column_stack([self.omega, np.abs(self.displacement), self.drift, self.sum_of_drifts])
 
-    def to_csv(self) -> str:
-        """CSV text with a header line, one row per frequency."""
-        buf = io.StringIO()
-        buf.write(",".join(self.columns()) + "\n")
-        for row in self.to_array():
-            buf.write(",".join(repr(float(v)) for v in row) + "\n")
-        return buf.getvalue()
+    def table_columns(self) -> list[str]:
+        """The CSV header, :meth:`columns`."""
+        return self.columns()
+
+    def table_rows(self):
+        """One row per frequency: ``ω, |H_i|, ΔH_i, S_m``."""
+        return self.to_array()
+
+    def summary(self) -> str:
+        """``20 °C: 500 frequencies 1 … 60 rad/s, 5 DOFs, peak S_m = 12.3 s^2 at 6.28 rad/s``."""
+        temp = "reference temperature" if self.temperature is None else f"{self.temperature:g} °C"
+        sm = self.sum_of_drifts
+        k = int(np.nanargmax(sm)) if np.any(np.isfinite(sm)) else 0
+        return (f"{temp}: {len(self.omega)} frequencies {self.omega[0]:g} … {self.omega[-1]:g} rad/s, "
+                f"{self.displacement.shape[1]} DOFs, peak S_m = {sm[k]:.4g} s^2 at {self.omega[k]:.4g} rad/s")
+
+    def plot(self, path=None, title=None):
+        """The drift FRFs and their sum against ω; see :func:`vedamp.plotting.plot_frf`."""
+        from .plotting import plot_frf
+
+        return plot_frf([self], path=path, title=title)
 
 
 def frequency_response(model, omega, temperature=None, influence=None) -> FrequencyResponse:

@@ -672,7 +672,10 @@ def make_model(name: str, **params: float) -> Network:
     for key in wanted:
         if key not in params:
             raise InputError(key, f"is required by model {name}")
-    return _CONSTRUCTORS[name](**params)
+    network = _CONSTRUCTORS[name](**params)
+    # remembered, so that a study varying one parameter rebuilds the model from exactly these numbers
+    object.__setattr__(network, "named", (name, {key: float(params[key]) for key in wanted}))
+    return network
 
 
 # -- networks written as text ----------------------------------------------

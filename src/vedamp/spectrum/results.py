@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..nep.contour import Rectangle
+from ..results import Result
 
 __all__ = ["STRUCTURAL", "DAMPER", "OVERDAMPED_KIND", "Eigenvalue", "Spectrum"]
 
@@ -120,8 +121,8 @@ class Eigenvalue:
         return out
 
 
-@dataclass(frozen=True)
-class Spectrum:
+@dataclass(frozen=True, repr=False)
+class Spectrum(Result):
     """Every eigenvalue with ``Im s ≥ 0`` in a region, at one temperature.
 
     Attributes
@@ -207,6 +208,30 @@ class Spectrum:
                      f"inside the region ({self.below_axis} conjugates below the real axis)")
         lines.extend(self.notes)
         return "\n".join(lines)
+
+    def table_columns(self) -> list[str]:
+        """``kind, origin, mode, damper, layer, eigenvalue_re, eigenvalue_im, omega, damping_ratio, residual,
+        certified``."""
+        return ["kind", "origin", "mode", "damper", "layer", "eigenvalue_re", "eigenvalue_im", "omega",
+                "damping_ratio", "residual", "certified"]
+
+    def table_rows(self) -> list:
+        """One row per listed eigenvalue."""
+        return [[e.kind, e.origin, e.mode, e.damper, e.layer, e.value.real, e.value.imag, e.omega, e.damping_ratio,
+                 e.residual, e.certified] for e in self.eigenvalues]
+
+    def summary(self) -> str:
+        """``20 °C: 15 eigenvalues (5 structural, 10 damper), argument principle 25``."""
+        temp = "reference temperature" if self.temperature is None else f"{self.temperature:g} °C"
+        kinds = {k: len(self.of_kind(k)) for k in (STRUCTURAL, DAMPER, OVERDAMPED_KIND)}
+        parts = ", ".join(f"{v} {k}" for k, v in kinds.items() if v)
+        return f"{temp}: {self.count} eigenvalues ({parts}), argument principle {self.argument_principle_count}"
+
+    def plot(self, path=None, title=None):
+        """The eigenvalues in the s-plane by kind; see :func:`vedamp.plotting.plot_spectrum`."""
+        from ..plotting import plot_spectrum
+
+        return plot_spectrum(self, path=path, title=title)
 
     def __str__(self):
         return self.table()

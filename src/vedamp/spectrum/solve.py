@@ -17,7 +17,7 @@ from .classify import classify
 from .region import REGION_MARGIN, default_region
 from .results import Spectrum
 
-__all__ = ["spectrum", "spectra_at"]
+__all__ = ["spectrum", "spectra_at", "contour_spectra", "structural_reference", "classified", "search_region"]
 
 
 def _pole_correction(model, op_temps):
@@ -88,8 +88,8 @@ def _lowest_for(model, region) -> int:
     return max(1, int(np.sum(omega0 <= bound)))
 
 
-def spectra_at(model, temperatures, region=None, options: ContourOptions | None = None,
-               lowest: int | None = None) -> list[Spectrum]:
+def spectra_at(model, temperatures, region=None, options=None, lowest: int | None = None,
+               method: str | None = None) -> list[Spectrum]:
     """:func:`spectrum` at several temperatures (one operator and one continuation batch).
 
     Parameters
@@ -108,10 +108,29 @@ def spectra_at(model, temperatures, region=None, options: ContourOptions | None 
         :data:`~vedamp.limits.PARTIAL_ABOVE` DOFs, those up to twice the region's largest
         ``|s|``).  Eigenvalues found above them that no series damper owns
         are reported as structural without a mode number.
+    method : str, optional
+        A name of :data:`vedamp.solvers.SPECTRUM_METHODS`: ``"contour"``
+        (the default) or ``"exact"`` (rational α, small models).
 
     Returns
     -------
     list of Spectrum
+    """
+    from ..solvers import spectrum_method
+
+    solver = spectrum_method(method, model)
+    return solver.solve(model, list(temperatures), region, options, lowest)
+
+
+def structural_reference(model, temperatures, region, lowest):
+    """The continuation's modes that name the structural eigenvalues of a spectrum.
+
+    Returns
+    -------
+    (list, ndarray or None, list of ModalResult, bool)
+        The temperatures, them as an array (None for reference
+        temperatures), the modes at each, and whether only the lowest
+        modes were continued.
     """
     if region is None and model.n > limits.ALL_MODES_LIMIT:
         raise InputError("region", f"the model has {model.n} degrees of freedom: give the rectangle to search "
@@ -120,28 +139,43 @@ def spectra_at(model, temperatures, region=None, options: ContourOptions | None 
     if lowest is None and region is not None and model.n > limits.PARTIAL_ABOVE:
         lowest = _lowest_for(model, region)
     partial = lowest is not None and lowest < model.n
-    modal = modes_at(model, temps, lowest=lowest)
+    return temps, op_temps, modes_at(model, temps, lowest=lowest), partial
+
+
+def classified(model, mop, res, modal, region, temperature, real: bool, partial: bool) -> Spectrum:
+    """The :class:`Spectrum` of a solver's eigenpairs inside ``region``, classified, its count checked."""
+    entries, below, notes = classify(model, mop, res, modal, region, temperature, real, partial)
+    if len(entries) + below != res.argument.count:  # pragma: no cover - guarded by the solvers' own checks
+        raise ConvergenceError(f"{len(entries)} + {below} eigenvalues found but the count is {res.argument.count}")
+    return Spectrum(None if temperature is None else float(temperature), region, tuple(entries),
+                    res.argument.count, res.rank, below, tuple(notes))
+
+
+def search_region(model, region, temperature, real: bool):
+    """The region a spectrum is searched in: the given one or the default, a real problem's moved below the axis."""
+    reg = region if region is not None else default_region(model, temperature, real)
+    return _below_axis(reg, real)
+
+
+def contour_spectra(model, temperatures, region=None, options: ContourOptions | None = None,
+                    lowest: int | None = None) -> list[Spectrum]:
+    """Spectra by Beyn's contour-integral method (the ``"contour"`` method of :func:`spectra_at`)."""
+    temps, op_temps, modal, partial = structural_reference(model, temperatures, region, lowest)
     mop = model.operator(op_temps)
     split, unscale = contour_operator(model, mop)
     correction = _pole_correction(model, op_temps)
     out = []
     for p, T in enumerate(temps):
-        reg = region if region is not None else default_region(model, T, split.real)
-        reg = _below_axis(reg, split.real)
+        reg = search_region(model, region, T, split.real)
         res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
         if unscale is not None:
             res = replace(res, vectors=res.vectors * unscale[None, :])
-        entries, below, notes = classify(model, mop, res, modal[p], reg, T, split.real, partial)
-        if len(entries) + below != res.argument.count:  # pragma: no cover - guarded by the contour's own checks
-            raise ConvergenceError(f"{len(entries)} + {below} eigenvalues found but the argument principle "
-                                   f"counts {res.argument.count}")
-        out.append(Spectrum(None if T is None else float(T), reg, tuple(entries), res.argument.count, res.rank,
-                            below, tuple(notes)))
+        out.append(classified(model, mop, res, modal[p], reg, T, split.real, partial))
     return out
 
 
-def spectrum(model, temperature=None, region=None, options: ContourOptions | None = None,
-             lowest: int | None = None) -> Spectrum:
+def spectrum(model, temperature=None, region=None, options=None, lowest: int | None = None,
+             method: str | None = None) -> Spectrum:
     """Every eigenvalue with ``Im s ≥ 0`` in a region, classified.
 
     Parameters
@@ -161,6 +195,8 @@ def spectrum(model, temperature=None, region=None, options: ContourOptions | Non
         Quadrature and tolerances of the contour solver.
     lowest : int, optional
         See :func:`spectra_at`.
+    method : str, optional
+        See :func:`spectra_at`.
 
     Returns
     -------
@@ -175,4 +211,4 @@ def spectrum(model, temperature=None, region=None, options: ContourOptions | Non
         contour's count disagrees with the argument principle, or a
         structural mode inside the region was not found.
     """
-    return spectra_at(model, [model.resolve_temperature(temperature)], region, options, lowest)[0]
+    return spectra_at(model, [model.resolve_temperature(temperature)], region, options, lowest, method)[0]

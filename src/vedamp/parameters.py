@@ -1,0 +1,275 @@
+"""Model parameters by path: read one, or make a model with it changed.
+
+A parameter is named by its path in the model file, 1-based like the storeys:
+
+==================================  =====================================================
+``dampers[i].k0`` (``c0``, ``b1``,    a parameter of damper group i's named model (V, K,
+``alpha``, ``G0``, ``Ginf``, ``tau``)  VpB, KpB, VsB, KsB, FZ, FM — also a network written
+                                      as text whose shape is one of them)
+``layers[i].G0`` …                    the same for layer i
+``structure.masses[i]``,              one floor's mass (kg) or storey's stiffness (N/m)
+``structure.stiffnesses[i]``          of a shear frame
+``structure.masses``,                 every floor / storey at once
+``structure.stiffnesses``
+``structure.rayleigh[1]``, ``[2]``    Rayleigh coefficients a0 (1/s), a1 (s)
+``materials.NAME.wlf.C1``, ``C2``,    a material's WLF constants and reference
+``materials.NAME.reference_temperature``  temperature (°C)
+==================================  =====================================================
+
+With a single damper group, ``k0``, ``c0``, ``b1``, ``alpha`` (and the other
+model parameters) alone mean that group's.  The same paths work for a model
+read from a file and one built in Python: :func:`with_parameter` changes the
+model's objects, never a file's text, and checks the new value as the model
+file would (an :class:`~vedamp.errors.InputError` naming the path).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+
+import numpy as np
+
+from .errors import InputError
+from .hints import did_you_mean
+from .rheology import NAMED_MODELS, Inerter, Network, Parallel, Series, Spring, Springpot, make_model
+from .temperature import WLF, Material
+
+__all__ = ["MODEL_PARAMETERS", "canonical_path", "parameter_value", "with_parameter", "named_parameters"]
+
+#: Every parameter a named model takes (the shorthand names of a single damper group).
+MODEL_PARAMETERS = tuple(sorted({p for params in NAMED_MODELS.values() for p in params}))
+
+_SEGMENT = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
+_STRUCTURE_FIELDS = ("masses", "stiffnesses", "rayleigh")
+_MATERIAL_FIELDS = ("reference_temperature", "wlf.C1", "wlf.C2")
+
+
+def named_parameters(network: Network):
+    """The named model a network is, and its parameters: ``("KsB", {"k0": …, "c0": …, "b1": …, "alpha": …})``.
+
+    The parameters :func:`~vedamp.rheology.make_model` was given, if it made
+    the network; otherwise recognised by shape, so that a network written as
+    text that is a named model counts as one.  None when the network is none
+    of them.
+    """
+    remembered = getattr(network, "named", None)
+    if remembered is not None:
+        return remembered[0], dict(remembered[1])
+    kinds = lambda net: tuple(type(c) for c in getattr(net, "children", ()))
+    if isinstance(network, Springpot):
+        return "V", {"c0": network.c, "alpha": network.alpha}
+    if isinstance(network, Parallel):
+        ch = network.children
+        if kinds(network) == (Spring, Springpot):
+            return "K", {"k0": ch[0].k, "c0": ch[1].c, "alpha": ch[1].alpha}
+        if kinds(network) == (Springpot, Inerter):
+            return "VpB", {"c0": ch[0].c, "b1": ch[1].b, "alpha": ch[0].alpha}
+        if kinds(network) == (Spring, Springpot, Inerter):
+            return "KpB", {"k0": ch[0].k, "c0": ch[1].c, "b1": ch[2].b, "alpha": ch[1].alpha}
+        if kinds(network) == (Spring, Series) and kinds(ch[1]) == (Spring, Springpot):
+            arm, pot = ch[1].children
+            if arm.k > 0 and pot.c > 0:
+                tau = (pot.c / arm.k) ** (1.0 / pot.alpha)
+                return "FZ", {"G0": ch[0].k, "Ginf": ch[0].k + arm.k, "alpha": pot.alpha, "tau": tau}
+        return None
+    if isinstance(network, Series):
+        ch = network.children
+        if kinds(network) == (Springpot, Inerter):
+            return "VsB", {"c0": ch[0].c, "b1": ch[1].b, "alpha": ch[0].alpha}
+        if kinds(network) == (Parallel, Inerter) and kinds(ch[0]) == (Spring, Springpot):
+            k, pot = ch[0].children
+            return "KsB", {"k0": k.k, "c0": pot.c, "b1": ch[1].b, "alpha": pot.alpha}
+        if kinds(network) == (Spring, Springpot):
+            return "FM", {"k0": ch[0].k, "c0": ch[1].c, "alpha": ch[1].alpha}
+    return None
+
+
+def _segments(path: str):
+    parts = path.split(".")
+    out = []
+    for part in parts:
+        match = _SEGMENT.match(part.strip())
+        if not match:
+            raise InputError(path, "cannot read this parameter name: write e.g. dampers[1].b1, "
+                                   "structure.stiffnesses[3] or materials.NAME.wlf.C1")
+        out.append((match.group(1), None if match.group(2) is None else int(match.group(2))))
+    return out
+
+
+def _index(path, index, count, what):
+    if not 1 <= index <= count:
+        raise InputError(path, f"{what} {index} is out of range 1..{count}")
+    return index - 1
+
+
+def canonical_path(model, path: str) -> str:
+    """``path`` with a single group's shorthand expanded (``b1`` → ``dampers[1].b1``), checked to exist.
+
+    Raises
+    ------
+    InputError
+        Naming ``path``: unknown, ambiguous or out of range, with a hint
+        for a misspelling.
+    """
+    path = str(path).strip()
+    segs = _segments(path)
+    if len(segs) == 1 and segs[0][1] is None and segs[0][0] not in ("structure", "materials", "dampers", "layers"):
+        name = segs[0][0]
+        if name in ("temperature", "analysis"):
+            raise InputError(path, "the temperature is a sweep's own axis: give the temperatures, not a "
+                                   "varied parameter")
+        if name not in MODEL_PARAMETERS:
+            raise InputError(path, f"unknown parameter{did_you_mean(name, MODEL_PARAMETERS)}; write e.g. "
+                                   "dampers[1].b1")
+        if len(model.dampers) != 1:
+            raise InputError(path, f"is ambiguous with {len(model.dampers)} damper groups: write dampers[i].{name}")
+        path = f"dampers[1].{name}"
+    parameter_value(model, path)  # raises if it does not lead to a number
+    return path
+
+
+def _network_parameter(path, network, name):
+    named = named_parameters(network)
+    if named is None:
+        raise InputError(path, "the network is not one of the named models "
+                               f"({', '.join(NAMED_MODELS)}), so its parameters have no names to vary")
+    model_name, params = named
+    if name not in params:
+        raise InputError(path, f"model {model_name} has no parameter {name!r}"
+                               f"{did_you_mean(name, list(params))} (it takes {', '.join(params)})")
+    return model_name, params
+
+
+def parameter_value(model, path: str):
+    """The current value of the parameter at ``path`` (a float, or an array for a whole list).
+
+    Raises
+    ------
+    InputError
+        The path does not lead to a number of the model.
+    """
+    segs = _segments(path)
+    head, index = segs[0]
+    if head in ("dampers", "layers") and len(segs) == 2 and index is not None and segs[1][1] is None:
+        items = model.dampers if head == "dampers" else model.layers
+        i = _index(path, index, len(items), "damper group" if head == "dampers" else "layer")
+        _, params = _network_parameter(path, items[i].network, segs[1][0])
+        return float(params[segs[1][0]])
+    if head == "structure" and index is None and len(segs) == 2:
+        field, k = segs[1]
+        st = model.structure
+        if field not in _STRUCTURE_FIELDS:
+            raise InputError(path, f"is not a parameter{did_you_mean(field, _STRUCTURE_FIELDS)} (the structure's "
+                                   f"numbers are {', '.join(_STRUCTURE_FIELDS)})")
+        if st.kind != "shear_frame" or st.storey_masses is None:
+            raise InputError(path, "only a shear frame has storey masses, stiffnesses and Rayleigh coefficients; "
+                                   "this structure is given by matrices")
+        values = {"masses": st.storey_masses, "stiffnesses": st.storey_stiffnesses,
+                  "rayleigh": np.asarray(st.rayleigh, dtype=float)}[field]
+        if k is None:
+            return np.array(values, dtype=float)
+        return float(values[_index(path, k, len(values), "entry")])
+    if head == "materials" and index is None and len(segs) >= 3:
+        material = _material(model, path, segs[1][0])
+        rest = ".".join(name for name, _ in segs[2:])
+        if rest == "reference_temperature":
+            return material.shift_law.reference_temperature
+        if rest in ("wlf.C1", "wlf.C2"):
+            return getattr(material.shift_law, rest[4:])
+        raise InputError(path, f"a material's parameters are {', '.join(_MATERIAL_FIELDS)}")
+    if head in ("temperature", "analysis"):
+        raise InputError(path, "the temperature is a sweep's own axis: give the temperatures, not a varied parameter")
+    raise InputError(path, "is not a parameter of the model: write e.g. dampers[1].b1, structure.stiffnesses[3], "
+                           "structure.masses or materials.NAME.wlf.C1")
+
+
+def _material(model, path, name):
+    for item in model.dampers + model.layers:
+        if item.material is not None and item.material.name == name:
+            return item.material
+    known = sorted({i.material.name for i in model.dampers + model.layers if i.material is not None})
+    raise InputError(path, f"no damper or layer is made of a material {name!r}{did_you_mean(name, known)}")
+
+
+def _number(path, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(path, f"must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise InputError(path, f"must be finite, got {v}")
+    return v
+
+
+def with_parameter(model, path: str, value: float):
+    """A copy of ``model`` with the parameter at ``path`` set to ``value`` (checked like a model file's).
+
+    Parameters
+    ----------
+    model : Model
+    path : str
+        See the module docstring; the shorthand of :func:`canonical_path` is
+        accepted.  A list addressed without an index (``structure.stiffnesses``)
+        has every entry set.
+    value : float
+        In the parameter's SI unit.
+
+    Raises
+    ------
+    InputError
+        Naming ``path``: no such parameter, or the value is not valid there.
+    """
+    path = canonical_path(model, path)
+    value = _number(path, value)
+    segs = _segments(path)
+    head, index = segs[0]
+    if head in ("dampers", "layers"):
+        items = list(model.dampers if head == "dampers" else model.layers)
+        i = index - 1
+        name = segs[1][0]
+        model_name, params = _network_parameter(path, items[i].network, name)
+        try:
+            network = make_model(model_name, **{**params, name: value})
+        except InputError as err:
+            raise InputError(path, err.message) from None
+        items[i] = dataclasses.replace(items[i], network=network)
+        return _rebuilt(model, **{head: tuple(items)})
+    if head == "structure":
+        from .structure import shear_frame
+
+        st = model.structure
+        field, k = segs[1]
+        arrays = {"masses": np.array(st.storey_masses, dtype=float),
+                  "stiffnesses": np.array(st.storey_stiffnesses, dtype=float),
+                  "rayleigh": np.array(st.rayleigh, dtype=float)}
+        if k is None:
+            arrays[field][:] = value
+        else:
+            arrays[field][k - 1] = value
+        try:
+            frame = shear_frame(arrays["masses"], arrays["stiffnesses"], arrays["rayleigh"])
+        except InputError as err:
+            raise InputError(path, err.message) from None
+        return _rebuilt(model, structure=frame)
+    # materials
+    material = _material(model, path, segs[1][0])
+    law = material.shift_law
+    rest = ".".join(name for name, _ in segs[2:])
+    fields = {"C1": law.C1, "C2": law.C2, "reference_temperature": law.reference_temperature}
+    fields[rest[4:] if rest.startswith("wlf.") else rest] = value
+    try:
+        new = Material(material.name, WLF(fields["C1"], fields["C2"], fields["reference_temperature"]))
+    except InputError as err:
+        raise InputError(path, err.message) from None
+    swap = lambda item: dataclasses.replace(item, material=new) if item.material == material else item
+    return _rebuilt(model, dampers=tuple(map(swap, model.dampers)), layers=tuple(map(swap, model.layers)))
+
+
+def _rebuilt(model, **changes):
+    """``dataclasses.replace`` of the model; the undamped modes are kept when the structure is the same."""
+    new = dataclasses.replace(model, document=None, **changes)
+    if "structure" not in changes:
+        new._undamped.extend(model._undamped)
+    return new
