@@ -57,6 +57,11 @@ class DamperGroup:
             raise InputError("dampers", "a damper group needs at least one placement")
         object.__setattr__(self, "placements", tuple(tuple(int(d) for d in pl) for pl in self.placements))
 
+    def __repr__(self):
+        name = self.label or self.network.to_text()
+        material = f", material {self.material.name!r}" if self.material is not None else ""
+        return f"DamperGroup({name}, {len(self.placements)} dampers{material})"
+
     def location(self, n: int) -> np.ndarray:
         """Location vectors as columns, shape (n, number of dampers); read-only."""
         cached = self._locations.get(n)
@@ -112,6 +117,12 @@ class Layer:
             raise TypeError(f"a layer's network must be a Network, got {self.network!r}")
         object.__setattr__(self, "matrix", check_matrix("layers.matrix", self.matrix))
 
+    def __repr__(self):
+        name = self.label or self.network.to_text()
+        material = f", material {self.material.name!r}" if self.material is not None else ""
+        storage = "sparse" if is_sparse(self.matrix) else "dense"
+        return f"Layer({name}, {self.matrix.shape[0]}x{self.matrix.shape[1]} {storage} matrix{material})"
+
     def shift_factor(self, temperature):
         """Shift factor ``a_T`` of the layer's material (1 without one, or at ``None``)."""
         if self.material is None or temperature is None:
@@ -157,6 +168,14 @@ class Model:
             if shape != (self.n, self.n):
                 raise InputError(f"layers[{l + 1}].matrix",
                                  f"must be {self.n}x{self.n} like the mass matrix, got {shape[0]}x{shape[1]}")
+
+    def __repr__(self):
+        parts = [repr(self.structure), f"dampers={list(self.dampers)!r}"]
+        if self.layers:
+            parts.append(f"layers={list(self.layers)!r}")
+        if self.temperature is not None:
+            parts.append(f"temperature={self.temperature:g} °C")
+        return f"Model({', '.join(parts)})"
 
     @property
     def n(self) -> int:

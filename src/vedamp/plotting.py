@@ -156,7 +156,7 @@ def plot_mode_shapes(results, path=None, modes=None, title=None):
     matplotlib.figure.Figure
     """
     results = list(results)
-    fig, axes = _figure_grid(len(results), 4.6, 5.2)
+    fig, axes = _figure_grid(len(results), 4.6, 6.0)
     for ax, res in zip(axes, results):
         chosen = [m for m in res.modes if (m.number in modes if modes else m.number <= SHAPES_PER_PANEL)]
         frame = res.kind == "shear_frame"
@@ -190,7 +190,7 @@ def plot_mode_shapes(results, path=None, modes=None, title=None):
         temp = "reference temperature" if res.temperature is None else f"T = {res.temperature:g} °C"
         ax.set_title(temp)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize="x-small", loc="best")
+        ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.12), frameon=False)
     fig.suptitle(title or "Mode shapes of the damped structure (largest component 1)")
     fig.tight_layout()
     if path is not None:
