@@ -18,7 +18,6 @@ Each is written as PNG and SVG with its data as CSV.
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,7 +26,10 @@ import numpy as np
 from .demo import paper_document, paper_model
 from .modelfile import parse_model
 from .rheology import MODELS
-from .studies import atomic_write, sweep
+from .errors import InputError
+from .files import atomic_write
+from .results import csv_text
+from .studies import sweep
 
 __all__ = ["PaperStudy", "run_paper", "TEMPERATURES", "B1_VALUES", "ALPHAS", "B1_RANGE"]
 
@@ -60,12 +62,7 @@ class PaperStudy:
 
 
 def _write_table(path, header, rows):
-    buf = io.StringIO()
-    buf.write(",".join(header) + "\n")
-    for row in rows:
-        buf.write(",".join(v if isinstance(v, str) else str(v) if isinstance(v, int) else repr(float(v))
-                           for v in row) + "\n")
-    atomic_write(path, buf.getvalue())
+    atomic_write(path, csv_text(header, rows))
     return Path(path)
 
 
@@ -124,13 +121,26 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
     -------
     PaperStudy
     """
-    out = Path(output)
-    out.mkdir(parents=True, exist_ok=True)
-    plt = _pyplot()
-    files = []
+    out = _folder(output)
     run = dict(executor=executor, progress=progress)
+    files = figures_4_and_5(out, run) + figure_6(out, run) + figure_7(out, run) + placement_figure(out)
+    return PaperStudy(tuple(files))
 
-    # figures 4 and 5: six models against temperature
+
+def _folder(output) -> Path:
+    out = Path(output)
+    if out.exists() and not out.is_dir():
+        raise InputError("output", f"{out} exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError("output", f"cannot create the folder {out} ({err.strerror or err.__class__.__name__})") from None
+    return out
+
+
+def figures_4_and_5(out: Path, run: dict) -> list:
+    """Figures 4 (ω₁, S_m) and 5 (γ₁, γ₂) against temperature for the six models; their files."""
+    plt = _pyplot()
     by_model = {name: sweep(paper_model(name), TEMPERATURES, **run) for name in MODELS}
     rows4, rows5 = [], []
     for name, res in by_model.items():
@@ -138,10 +148,10 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
                                     res.column("damping_ratio_1"), res.column("damping_ratio_2")):
             rows4.append((name, T, w, sm))
             rows5.append((name, T, g1, g2))
-    files.append(_write_table(out / "fig4_omega1_sum_of_drifts.csv",
-                              ["model", "temperature", "omega_1", "sum_of_drifts"], rows4))
-    files.append(_write_table(out / "fig5_damping_ratios.csv",
-                              ["model", "temperature", "damping_ratio_1", "damping_ratio_2"], rows5))
+    files = [_write_table(out / "fig4_omega1_sum_of_drifts.csv", ["model", "temperature", "omega_1", "sum_of_drifts"],
+                          rows4),
+             _write_table(out / "fig5_damping_ratios.csv", ["model", "temperature", "damping_ratio_1",
+                                                            "damping_ratio_2"], rows5)]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
     for name, res in by_model.items():
         a1.plot(res.column("temperature"), res.column("omega_1"), label=name)
@@ -154,7 +164,6 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
         ax.legend(title="damper model", fontsize="small")
     files += _finish(fig, out, "fig4_omega1_sum_of_drifts",
                      r"Figure 4: $\omega_1$ and $S_m(\omega_1)$ against temperature ($b_1$ = 3000 kg)")
-
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for i, ax in enumerate(axes, start=1):
         for name, res in by_model.items():
@@ -167,41 +176,47 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
     files += _finish(fig, out, "fig5_damping_ratios",
                      r"Figure 5: damping ratios $\gamma_1$, $\gamma_2$ against temperature "
                      r"($b_1$ = 3000 kg; $\gamma$ > 1: overdamped pair)")
+    return files
 
-    # figure 6: KsB, several inertances, against temperature
-    ksb = paper_model("KsB")
-    res6 = sweep(ksb, TEMPERATURES, vary={"dampers[1].b1": B1_VALUES}, **run)
-    files.append(_write_table(out / "fig6_damping_ratios_b1.csv",
-                              ["b1", "temperature", "damping_ratio_1", "damping_ratio_2"],
-                              zip(res6.column("dampers[1].b1"), res6.column("temperature"),
-                                  res6.column("damping_ratio_1"), res6.column("damping_ratio_2"))))
-    fig = _damping_panels(res6, "temperature", "dampers[1].b1", B1_VALUES, lambda b1: f"$b_1$ = {b1:g} kg",
+
+def figure_6(out: Path, run: dict) -> list:
+    """Figure 6: γ₁, γ₂ of KsB against temperature for several inertances; its files."""
+    res = sweep(paper_model("KsB"), TEMPERATURES, vary={"dampers[1].b1": B1_VALUES}, **run)
+    files = [_write_table(out / "fig6_damping_ratios_b1.csv", ["b1", "temperature", "damping_ratio_1",
+                                                               "damping_ratio_2"],
+                          zip(res.column("dampers[1].b1"), res.column("temperature"), res.column("damping_ratio_1"),
+                              res.column("damping_ratio_2")))]
+    fig = _damping_panels(res, "temperature", "dampers[1].b1", B1_VALUES, lambda b1: f"$b_1$ = {b1:g} kg",
                           "temperature T [°C]", log=True)
     files += _finish(fig, out, "fig6_damping_ratios_b1",
                      r"Figure 6: $\gamma_1$, $\gamma_2$ against temperature for several inertances (KsB)")
+    return files
 
-    # figure 7: KsB at the reference temperature, against b1, several alpha
-    res7 = sweep(ksb, [T_REFERENCE], vary={"dampers[1].alpha": ALPHAS, "dampers[1].b1": B1_RANGE}, **run)
-    files.append(_write_table(out / "fig7_damping_ratios_alpha.csv",
-                              ["alpha", "b1", "damping_ratio_1", "damping_ratio_2"],
-                              zip(res7.column("dampers[1].alpha"), res7.column("dampers[1].b1"),
-                                  res7.column("damping_ratio_1"), res7.column("damping_ratio_2"))))
-    fig = _damping_panels(res7, "dampers[1].b1", "dampers[1].alpha", ALPHAS, lambda a: rf"$\alpha$ = {a:g}",
+
+def figure_7(out: Path, run: dict) -> list:
+    """Figure 7: γ₁, γ₂ of KsB at the reference temperature against b₁ for several α; its files."""
+    res = sweep(paper_model("KsB"), [T_REFERENCE], vary={"dampers[1].alpha": ALPHAS, "dampers[1].b1": B1_RANGE},
+                **run)
+    files = [_write_table(out / "fig7_damping_ratios_alpha.csv", ["alpha", "b1", "damping_ratio_1", "damping_ratio_2"],
+                          zip(res.column("dampers[1].alpha"), res.column("dampers[1].b1"),
+                              res.column("damping_ratio_1"), res.column("damping_ratio_2")))]
+    fig = _damping_panels(res, "dampers[1].b1", "dampers[1].alpha", ALPHAS, lambda a: rf"$\alpha$ = {a:g}",
                           r"inertance $b_1$ [kg]", log=False)
     files += _finish(fig, out, "fig7_damping_ratios_alpha",
                      rf"Figure 7: $\gamma_1$, $\gamma_2$ against inertance for several $\alpha$ "
                      rf"(KsB, T = {T_REFERENCE:g} °C)")
+    return files
 
-    # placement: a single damper in storey 1..5
+
+def placement_figure(out: Path) -> list:
+    """The placement study: one damper in a single storey, six models, at the reference temperature; its files."""
     place = placement_study()
-    files.append(_write_table(out / "placement.csv",
-                              ["model", "storey", "omega_1", "damping_ratio_1", "damping_ratio_2", "sum_of_drifts"],
-                              place))
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    files = [_write_table(out / "placement.csv",
+                          ["model", "storey", "omega_1", "damping_ratio_1", "damping_ratio_2", "sum_of_drifts"], place)]
+    fig, axes = _pyplot().subplots(1, 3, figsize=(15, 4.2))
     storeys = np.arange(1, 6)
     width = 0.13
-    names = list(MODELS)
-    for j, name in enumerate(names):
+    for j, name in enumerate(MODELS):
         rows = [r for r in place if r[0] == name]
         for ax, col in zip(axes, (3, 4, 5)):
             ax.bar(storeys + (j - 2.5) * width, [r[col] for r in rows], width, label=name)
@@ -216,7 +231,7 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
     files += _finish(fig, out, "placement",
                      rf"Placement: one damper in a single storey (T = {T_REFERENCE:g} °C); "
                      r"higher $\gamma_1$ and lower $S_m$ is better")
-    return PaperStudy(tuple(files))
+    return files
 
 
 def placement_study(temperature: float = T_REFERENCE):

@@ -45,7 +45,7 @@ LU of ``T(s)`` (SuperLU) gives ``X = T^{-1} V`` and ``log det T`` (signs of the
 row and column permutations times the product of ``U``'s diagonal); the count
 is then the winding number of ``det T`` along the contour, its phase unwrapped
 node by node (panels are also halved until the phase moves by at most
-:data:`MAX_PHASE_STEP` between neighbours), the quadrature error is measured on
+``ContourOptions.max_phase_step`` between neighbours), the quadrature error is measured on
 ``X`` instead of ``T^{-1}``, and the moments are summed as panels are
 accepted, so memory stays of the order of the non-zeros plus ``N ℓ``
 per moment (:func:`_integrate_sparse`).
@@ -96,16 +96,8 @@ _G7[[1, 3, 5, 9, 11, 13]] = np.concatenate([_WG[:-1], _WG[:-1][::-1]])
 _G7[7] = _WG[-1]
 _EPS = np.finfo(float).eps
 
-#: Floors of the quadrature error.  A panel over which ``‖T^{-1}‖`` varies by at most a factor 2 (no pole
-#: is near) and whose count is resolved is accepted when its Kronrod–Gauss difference for ``T^{-1}``
-#: either stalled (halving did not reduce it) below ``FORMING_FLOOR`` times the panel's ``∫‖T^{-1}‖|ds|``
-#: (rounding in forming ``T(s)``: cancellation near an eigenvalue, on a small circle around a cluster),
-#: or is within ``NOISE_FACTOR`` of the measured rounding noise of the solve integrated over the panel
-#: (an ill-conditioned finite-element ``T``), that noise being at most ``MAX_NOISE`` (so that its
-#: estimate means something).
-FORMING_FLOOR = 1e-9
-NOISE_FACTOR = 4.0
-MAX_NOISE = 1e-4
+#: Memory for the inverses of one batch of nodes on the dense path (complex numbers: 64 MB).
+DENSE_NODE_BUDGET = 4_000_000
 
 
 # -- regions ---------------------------------------------------------------------------------------
@@ -265,6 +257,34 @@ class ContourOptions:
         Levels of subdivision of a rectangle allowed.
     seed : int
         Seed of the random probing matrix (results are reproducible).
+    count_tol : float
+        Accuracy asked of each panel's share of the argument principle's
+        integral (its total is an integer; 1e-6 per unit share leaves the
+        rounding to the nearest integer five orders of margin).
+    integer_tol : float
+        The argument principle's value must lie this close to an integer
+        (0.05: a quadrature that resolved the count is far closer; one that
+        did not is not, and the count is not trusted).
+    forming_floor : float
+        A panel whose Kronrod–Gauss difference for ``T^{-1}`` stalled
+        (halving did not reduce it) below this share of its ``∫‖T^{-1}‖|ds|``
+        is at the rounding of forming ``T(s)`` (cancellation near an
+        eigenvalue, on the small circle around a cluster) and is accepted
+        (1e-9: the 5-fold real cluster of the KsB frame at −10 °C needs it).
+    noise_factor, max_noise : float
+        A panel whose difference is within ``noise_factor`` of the measured
+        rounding noise of the solve integrated over the panel is accepted
+        (an ill-conditioned finite-element ``T``: no rule can do better),
+        provided that noise is at most ``max_noise`` (so that its estimate
+        means something).  The estimate tracks the true error within a
+        factor 2 (tested); 4 leaves room.
+    max_phase_step : float
+        Sparse path: largest change of ``arg det T`` between neighbouring
+        nodes of an accepted panel (π/4), so that the winding number unwraps
+        reliably (it fails beyond π).
+    min_panel : float
+        Panels shorter than this (in the side's parameter) are accepted as
+        they are; the count checks tell if that was wrong.
     """
 
     panels: int = 32
@@ -278,6 +298,13 @@ class ContourOptions:
     residual_tol: float = 1e-10
     max_depth: int = 40
     seed: int = 0
+    count_tol: float = 1e-6
+    integer_tol: float = 0.05
+    forming_floor: float = 1e-9
+    noise_factor: float = 4.0
+    max_noise: float = 1e-4
+    max_phase_step: float = 0.25 * math.pi
+    min_panel: float = 1e-12
 
 
 @dataclass(frozen=True)
@@ -399,10 +426,14 @@ def _inverse(op, z, p):
     return tinv, np.einsum("bij,bji->b", tinv, dT), noise
 
 
-def _at_rounding_floor(err, parent_err, wk, norms, noise, trace):
+def _at_rounding_floor(err, parent_err, wk, norms, noise, trace, opt: ContourOptions):
     """Panels (rows) whose Kronrod–Gauss difference ``err`` is set by rounding, not by the rule.
 
-    Both quadrature paths use it.  The rule is that of :data:`FORMING_FLOOR`.
+    A panel over which ``‖T^{-1}‖`` (or ``‖X‖``) and the count's integrand
+    vary by at most a factor 2 (no pole is near) is at the floor when its
+    difference stalled below ``opt.forming_floor`` of its ``∫‖T^{-1}‖|ds|``
+    or is within ``opt.noise_factor`` of the solve's rounding noise over it
+    (see :class:`ContourOptions`).
 
     Parameters
     ----------
@@ -414,6 +445,7 @@ def _at_rounding_floor(err, parent_err, wk, norms, noise, trace):
         ``‖T^{-1}‖`` (or ``‖X‖``) and its relative rounding noise at the nodes.
     trace : ndarray of complex, shape (P, 15)
         The count's integrand at the nodes.
+    opt : ContourOptions
 
     Returns
     -------
@@ -423,60 +455,107 @@ def _at_rounding_floor(err, parent_err, wk, norms, noise, trace):
     atr = np.abs(trace)
     flat = ((np.max(norms, axis=1) <= 2.0 * np.min(norms, axis=1))
             & (np.max(atr, axis=1) <= 2.0 * np.min(atr, axis=1)))
-    stalled = (0.25 * parent_err <= err) & (err <= FORMING_FLOOR * np.sum(w * norms, axis=1))
-    noisy = (np.max(noise, axis=1) <= MAX_NOISE) & (err <= NOISE_FACTOR * np.sum(w * norms * noise, axis=1))
+    stalled = (0.25 * parent_err <= err) & (err <= opt.forming_floor * np.sum(w * norms, axis=1))
+    noisy = ((np.max(noise, axis=1) <= opt.max_noise)
+             & (err <= opt.noise_factor * np.sum(w * norms * noise, axis=1)))
     return flat & (stalled | noisy)
 
 
-def _integrate(op, region, p, opt: ContourOptions, correction=None, probe=None) -> _Nodes:
-    """Adaptive Gauss–Kronrod quadrature of ``T^{-1}`` and ``tr(T^{-1}T')`` along the boundary.
+# -- panels: shared by the dense and the sparse quadrature -------------------------------------------------
 
-    A panel is accepted when the Kronrod and Gauss values of both integrals
-    agree to the tolerance (``quad_tol`` of ``∮‖T^{-1}‖|ds|`` for ``T^{-1}``,
-    ``10⁻⁶`` for the count, in proportion to the panel's length), or when
-    rounding errors, not the rule, limit the accuracy: the difference for
-    ``T^{-1}`` stalled below :data:`FORMING_FLOOR`, or is at the rounding
-    noise of the solve (see :func:`_inverse` and :data:`NOISE_FACTOR`).
-    """
-    segs = region.segments()
-    lengths = []
-    for z, dz in segs:  # arc length of each side, for the initial panels and the error shares
+
+@dataclass(frozen=True)
+class _Contour:
+    """The boundary of a region as sides ``(z(t), z'(t))``, ``t ∈ [0, 1]``, with their arc lengths."""
+
+    sides: list
+    lengths: list
+
+    @classmethod
+    def of(cls, region) -> "_Contour":
+        sides = region.segments()
         t = 0.5 * (_X15 + 1.0)
-        lengths.append(float(np.sum(0.5 * _W15 * np.abs(dz(t)))))
-    total = sum(lengths)
-    pending = []                     # (side, a, b, parent's error in T^{-1} per half)
-    for k, L in enumerate(lengths):
-        m = max(2, int(round(opt.panels * L / total)))
-        edges = np.linspace(0.0, 1.0, m + 1)
-        pending += [(k, a, b, math.inf) for a, b in zip(edges[:-1], edges[1:])]
-    nodes = _Nodes()
-    scale = None
-    used = 0
-    while pending:
-        P = len(pending)
-        used += 15 * P
-        if used > opt.max_nodes:
-            worst = pending[0]
-            z0 = segs[worst[0]][0](np.array([0.5 * (worst[1] + worst[2])]))[0]
-            raise ConvergenceError(
-                f"contour quadrature did not converge with {opt.max_nodes} nodes: an eigenvalue lies on or "
-                f"very close to the contour near s = {z0:.6g}; move the region's edges")
-        seg = np.array([q[0] for q in pending])
-        a = np.array([q[1] for q in pending])
-        b = np.array([q[2] for q in pending])
-        parent_t = np.array([q[3] for q in pending])
+        return cls(sides, [float(np.sum(0.5 * _W15 * np.abs(dz(t)))) for _, dz in sides])
+
+    @property
+    def total(self) -> float:
+        return sum(self.lengths)
+
+    def initial_panels(self, opt: ContourOptions) -> list:
+        """``(side, a, b, parent error)`` panels, about ``opt.panels`` in all, in proportion to the sides."""
+        out = []
+        for k, L in enumerate(self.lengths):
+            m = max(2, int(round(opt.panels * L / self.total)))
+            edges = np.linspace(0.0, 1.0, m + 1)
+            out += [(k, a, b, math.inf) for a, b in zip(edges[:-1], edges[1:])]
+        return out
+
+    def nodes(self, panels):
+        """Nodes of panels: parameters ``t``, points ``z`` and the half weights ``(b − a)/2 z'(t) / 2πi``, (P, 15)."""
+        side = np.array([q[0] for q in panels])
+        a = np.array([q[1] for q in panels])
+        b = np.array([q[2] for q in panels])
         t = 0.5 * (a + b)[:, None] + 0.5 * (b - a)[:, None] * _X15[None, :]
         z = np.empty(t.shape, dtype=complex)
         dz = np.empty(t.shape, dtype=complex)
-        for k in np.unique(seg):
-            rows = seg == k
-            z[rows], dz[rows] = segs[k][0](t[rows]), segs[k][1](t[rows])
-        half = 0.5 * (b - a)[:, None] * dz / (2j * math.pi)          # (P, 15)
+        for k in np.unique(side):
+            rows = side == k
+            z[rows], dz[rows] = self.sides[k][0](t[rows]), self.sides[k][1](t[rows])
+        return t, z, 0.5 * (b - a)[:, None] * dz / (2j * math.pi)
+
+    def check_budget(self, used: int, opt: ContourOptions, panel):
+        """Raise when more than ``opt.max_nodes`` nodes were used (an eigenvalue sits on the contour)."""
+        if used > opt.max_nodes:
+            k, a, b, _ = panel
+            z0 = self.sides[k][0](np.array([0.5 * (a + b)]))[0]
+            raise ConvergenceError(
+                f"contour quadrature did not converge with {opt.max_nodes} nodes: an eigenvalue lies on or "
+                f"very close to the contour near s = {z0:.6g}; move the region's edges")
+
+    def share(self, wk) -> np.ndarray:
+        """Each panel's share of the contour's length, from its Kronrod weights (P, 15)."""
+        return np.sum(np.abs(np.atleast_2d(wk)), axis=1) * 2.0 * math.pi / self.total
+
+
+def _accepted(err_t, err_a, share, scale, floor, opt: ContourOptions):
+    """Panels whose quadrature is good enough: the count resolved, and ``T^{-1}`` to ``quad_tol`` or at the floor."""
+    count_ok = err_a <= opt.count_tol * np.maximum(share, 1e-3)
+    return count_ok & ((err_t <= opt.quad_tol * scale * np.maximum(share, 1e-6)) | floor)
+
+
+def _halves(panel, err):
+    """The two halves of a rejected panel, each carrying half its error."""
+    k, a, b, _ = panel
+    mid = 0.5 * (a + b)
+    return [(k, a, mid, 0.5 * err), (k, mid, b, 0.5 * err)]
+
+
+def _singular_on_contour(z) -> ConvergenceError:
+    return ConvergenceError(f"T(s) is singular on the contour at s = {z:.6g}: an eigenvalue lies on the region's "
+                            "boundary; move its edges")
+
+
+def _integrate(op, region, p, opt: ContourOptions, correction=None, probe=None) -> _Nodes:
+    """Adaptive Gauss–Kronrod quadrature of ``T^{-1}`` and ``tr(T^{-1}T')`` along the boundary (dense path).
+
+    All pending panels are evaluated at once (in chunks that keep about
+    :data:`DENSE_NODE_BUDGET` complex numbers of inverses in memory).  A
+    panel is accepted by :func:`_accepted`; only ``T^{-1} V`` is kept.
+    """
+    contour = _Contour.of(region)
+    pending = contour.initial_panels(opt)
+    nodes = _Nodes()
+    scale = None
+    used = 0
+    n = op.size
+    per = max(1, int(DENSE_NODE_BUDGET // (15 * n * n)))
+    while pending:
+        P = len(pending)
+        used += 15 * P
+        contour.check_budget(used, opt, pending[0])
+        _, z, half = contour.nodes(pending)
+        parent_t = np.array([q[3] for q in pending])
         wk, wg = half * _W15[None, :], half * _G7[None, :]
-        # panels in chunks, so that the inverses in memory at once stay below
-        # about 64 MB whatever the size of the problem; only T^{-1} V is kept
-        n = op.size
-        per = max(1, int(4e6 // (15 * n * n)))
         err_t, inorm, trace, kept = np.zeros(P), np.zeros((P, 15)), np.zeros((P, 15), dtype=complex), []
         noise = np.zeros((P, 15))
         for lo in range(0, P, per):
@@ -486,9 +565,7 @@ def _integrate(op, region, p, opt: ContourOptions, correction=None, probe=None) 
             if correction is not None:
                 tr = tr + correction(zc)
             if not (np.all(np.isfinite(tinv)) and np.all(np.isfinite(tr))):
-                bad = zc[~np.isfinite(tr) | ~np.all(np.isfinite(tinv), axis=(1, 2))][0]
-                raise ConvergenceError(f"T(s) is singular on the contour at s = {bad:.6g}: an eigenvalue lies on "
-                                       "the region's boundary; move its edges")
+                raise _singular_on_contour(zc[~np.isfinite(tr) | ~np.all(np.isfinite(tinv), axis=(1, 2))][0])
             tinv = tinv.reshape(hi - lo, 15, n, n)
             trace[lo:hi] = tr.reshape(hi - lo, 15)
             noise[lo:hi] = nz.reshape(hi - lo, 15)
@@ -497,26 +574,18 @@ def _integrate(op, region, p, opt: ContourOptions, correction=None, probe=None) 
             kept.append(None if probe is None else tinv @ probe)
         projected = None if probe is None else np.concatenate(kept)     # (P, 15, N, ℓ)
         err_a = np.abs(np.sum((wk - wg) * trace, axis=1))
-        arclen = np.sum(np.abs(wk), axis=1) * 2.0 * math.pi
         if scale is None:
             scale = float(np.einsum("pk,pk->", np.abs(wk), inorm))
-        share = arclen / total
-        good = ((err_t <= opt.quad_tol * scale * np.maximum(share, 1e-6))
-                & (err_a <= 1e-6 * np.maximum(share, 1e-3)))
-        good |= (_at_rounding_floor(err_t, parent_t, wk, inorm, noise, trace)
-                 & (err_a <= 1e-6 * np.maximum(share, 1e-3)))
-        good |= (b - a) < 1e-12  # the count checks will tell if that was wrong
+        floor = _at_rounding_floor(err_t, parent_t, wk, inorm, noise, trace, opt)
+        good = _accepted(err_t, err_a, contour.share(wk), scale, floor, opt)
+        good |= np.array([q[2] - q[1] for q in pending]) < opt.min_panel
         for i in np.nonzero(good)[0]:
             nodes.z.append(z[i])
             nodes.w.append(wk[i])
             if projected is not None:
                 nodes.tinv.append(projected[i])
             nodes.trace.append(trace[i])
-        pending = []
-        for i in np.nonzero(~good)[0]:
-            mid = 0.5 * (a[i] + b[i])
-            et = 0.5 * err_t[i]
-            pending += [(int(seg[i]), a[i], mid, et), (int(seg[i]), mid, b[i], et)]
+        pending = [half for i in np.nonzero(~good)[0] for half in _halves(pending[i], err_t[i])]
     return nodes
 
 
@@ -592,7 +661,7 @@ class _SparseNodes:
     key: list = field(default_factory=list)
     phase: list = field(default_factory=list)
 
-    def argument(self) -> ArgumentPrinciple:
+    def argument(self, integer_tol: float) -> ArgumentPrinciple:
         """Winding number of ``det T`` along the contour (plus the correction's integral)."""
         key, phase = np.concatenate(self.key), np.concatenate(self.phase)
         phase = phase[np.argsort(key, kind="stable")]
@@ -602,11 +671,7 @@ class _SparseNodes:
                                    "close to it; move the region's edges")
         w, trace = np.concatenate(self.w), np.concatenate(self.trace)
         value = complex(np.sum(steps) / (2.0 * math.pi) + np.sum(w * trace))
-        return ArgumentPrinciple(value, _count(value), len(w))
-
-
-#: Largest phase increment of det T between neighbouring nodes of an accepted panel (sparse path).
-MAX_PHASE_STEP = 0.25 * math.pi
+        return ArgumentPrinciple(value, _count(value, integer_tol), len(w))
 
 
 def _integrate_sparse(op, region, p, opt: ContourOptions, correction, probe, n_moments: int) -> _SparseNodes:
@@ -615,25 +680,19 @@ def _integrate_sparse(op, region, p, opt: ContourOptions, correction, probe, n_m
     Panels are taken one at a time (at most 15 solutions ``N × ℓ`` in memory)
     and the tolerance is ``quad_tol`` of ``∮‖X‖|ds|`` (estimated beforehand
     with the Gauss nodes of the initial panels); a panel is also halved while
-    ``arg det T`` moves by more than :data:`MAX_PHASE_STEP` between
+    ``arg det T`` moves by more than ``opt.max_phase_step`` between
     neighbouring nodes, so that the winding number is unwrapped reliably.
     Where ``T`` is badly conditioned (near an eigenvalue; a finite-element
     ``T`` with ``cond T ≈ 10⁹`` everywhere) the computed ``X`` carries
     rounding noise of relative size ``cond(T) ε``, and the Kronrod–Gauss
     difference stops shrinking when a panel is halved; a panel is then
-    accepted once that difference is within :data:`NOISE_FACTOR` of the
-    noise's integral over it (estimated per node by one step of iterative
-    refinement, see :func:`_sparse_nodes`), or when it stalled below
-    :data:`FORMING_FLOOR`, as in :func:`_integrate`.
+    accepted at the rounding floor (:func:`_at_rounding_floor`, the noise
+    estimated per node by one step of iterative refinement, see
+    :func:`_sparse_nodes`), as in :func:`_integrate`.
     Beyn's moments of ``μ = (s − c)/ρ`` up to ``n_moments − 1`` are summed
     over the accepted panels.
     """
-    segs = region.segments()
-    lengths = []
-    for zf, dzf in segs:
-        t = 0.5 * (_X15 + 1.0)
-        lengths.append(float(np.sum(0.5 * _W15 * np.abs(dzf(t)))))
-    total = sum(lengths)
+    contour = _Contour.of(region)
     c = complex(getattr(region, "centre", 0.0))
     rho = region.radius
     if probe is None:
@@ -641,21 +700,11 @@ def _integrate_sparse(op, region, p, opt: ContourOptions, correction, probe, n_m
         ell = min(op.size, opt.probes or SPARSE_PROBES)
         probe = rng.standard_normal((op.size, ell)) + 1j * rng.standard_normal((op.size, ell))
         probe /= np.linalg.norm(probe, axis=0)
-    pending = []
-    for k, L in enumerate(lengths):
-        m = max(2, int(round(opt.panels * L / total)))
-        edges = np.linspace(0.0, 1.0, m + 1)
-        pending += [(k, a, b, math.inf) for a, b in zip(edges[:-1], edges[1:])]
-
-    def panel(k, a, b):
-        t = 0.5 * (a + b) + 0.5 * (b - a) * _X15
-        z, dz = segs[k][0](t), segs[k][1](t)
-        return t, z, 0.5 * (b - a) * dz / (2j * math.pi)
-
+    pending = contour.initial_panels(opt)
     gauss = _G7 != 0
     scale = 0.0
-    for k, a, b, _ in pending:  # ∮‖X‖|ds| from the Gauss nodes of the initial panels
-        t, z, half = panel(k, a, b)
+    _, z0, half0 = contour.nodes(pending)
+    for z, half in zip(z0, half0):  # ∮‖X‖|ds| from the Gauss nodes of the initial panels
         X, _, _ = _sparse_nodes(op, z[gauss], p, probe)
         xf = X.reshape(len(X), -1).view(float)
         nx = np.sqrt(np.einsum("ij,ij->i", xf, xf))
@@ -666,46 +715,38 @@ def _integrate_sparse(op, region, p, opt: ContourOptions, correction, probe, n_m
     used = 0
     while pending:
         todo, pending = pending, []
-        for k, a, b, parent_t in todo:
+        for panel in todo:
             used += 15
-            if used > opt.max_nodes:
-                z0 = segs[k][0](np.array([0.5 * (a + b)]))[0]
-                raise ConvergenceError(
-                    f"contour quadrature did not converge with {opt.max_nodes} nodes: an eigenvalue lies on or "
-                    f"very close to the contour near s = {z0:.6g}; move the region's edges")
-            t, z, half = panel(k, a, b)
+            contour.check_budget(used, opt, panel)
+            (t,), (z,), (half,) = contour.nodes([panel])
             wk, wg = half * _W15, half * _G7
             X, logdet, noise = _sparse_nodes(op, z, p, probe)
             tr = np.zeros(15, dtype=complex) if correction is None else np.asarray(correction(z), dtype=complex)
             finite = (np.isfinite(logdet) & np.isfinite(tr) & np.isfinite(noise)
                       & np.all(np.isfinite(X), axis=(1, 2)))
             if not finite.all():
-                raise ConvergenceError(f"T(s) is singular on the contour at s = {z[~finite][0]:.6g}: an eigenvalue "
-                                       "lies on the region's boundary; move its edges")
+                raise _singular_on_contour(z[~finite][0])
             flat_x = X.reshape(15, -1)
             err_t = float(np.linalg.norm((wk - wg) @ flat_x))
             xf = flat_x.view(float)
             xnorm = np.sqrt(np.einsum("ij,ij->i", xf, xf))
             err_a = abs(np.sum((wk - wg) * tr))
-            share = float(np.sum(np.abs(wk))) * 2.0 * math.pi / total
             phase = logdet.imag
-            smooth = float(np.max(np.abs(_wrap(np.diff(phase))))) <= MAX_PHASE_STEP
-            count_ok = err_a <= 1e-6 * max(share, 1e-3)
-            good = smooth and count_ok and err_t <= opt.quad_tol * scale * max(share, 1e-6)
-            floor = _at_rounding_floor(np.array([err_t]), np.array([parent_t]), wk[None], xnorm[None],
-                                       noise[None], tr[None])[0]
-            good = good or (smooth and count_ok and floor)
-            if good or (b - a) < 1e-12:
+            smooth = float(np.max(np.abs(_wrap(np.diff(phase))))) <= opt.max_phase_step
+            floor = _at_rounding_floor(np.array([err_t]), np.array([panel[3]]), wk[None], xnorm[None],
+                                       noise[None], tr[None], opt)
+            good = smooth and bool(_accepted(np.array([err_t]), np.array([err_a]), contour.share(wk), scale,
+                                             floor, opt)[0])
+            if good or (panel[2] - panel[1]) < opt.min_panel:
                 nodes.z.append(z)
                 nodes.w.append(wk)
                 nodes.trace.append(tr)
-                nodes.key.append(k + t)
+                nodes.key.append(panel[0] + t)
                 nodes.phase.append(phase)
                 weights = wk[None, :] * ((z - c) / rho)[None, :] ** powers_of     # (moments, 15)
                 nodes.moments += (weights @ flat_x).reshape(nodes.moments.shape)
             else:
-                mid = 0.5 * (a + b)
-                pending += [(k, a, mid, 0.5 * err_t), (k, mid, b, 0.5 * err_t)]
+                pending += _halves(panel, err_t)
     return nodes
 
 
@@ -715,9 +756,10 @@ def _check_region(op: SplitOperator, region):
                                    "point s = 0): keep it in Im s > 0 for fractional orders")
 
 
-def _count(value: complex) -> int:
+def _count(value: complex, tol: float) -> int:
+    """``value`` rounded to the integer it must be within ``tol`` of (the argument principle's count)."""
     count = int(round(value.real))
-    if abs(value - count) > 0.05:
+    if abs(value - count) > tol:
         raise ConvergenceError(f"argument principle gave {value:.4g}, not an integer: an eigenvalue lies on or "
                                "very close to the contour; move the region's edges")
     return count
@@ -751,10 +793,10 @@ def argument_principle(op: SplitOperator, region, problem: int = 0, options: Con
     opt = options or ContourOptions()
     _check_region(op, region)
     if getattr(op, "sparse", False):
-        return _integrate_sparse(op, region, problem, opt, correction, None, 1).argument()
+        return _integrate_sparse(op, region, problem, opt, correction, None, 1).argument(opt.integer_tol)
     _, w, _, trace = _integrate(op, region, problem, opt, correction).arrays()
     value = complex(np.sum(w * trace))
-    return ArgumentPrinciple(value, _count(value), len(w))
+    return ArgumentPrinciple(value, _count(value, opt.integer_tol), len(w))
 
 
 # -- Beyn's method ------------------------------------------------------------------------------------------
@@ -812,7 +854,7 @@ def _beyn(op, region, p, opt, rng, correction=None) -> _Beyn:
     if getattr(op, "sparse", False):
         # one sparse LU per node; the moments are summed as panels are accepted
         nodes = _integrate_sparse(op, region, p, opt, correction, V, 8)
-        ap = nodes.argument()
+        ap = nodes.argument(opt.integer_tol)
         k = ap.count
         if k == 0:
             return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap)
@@ -823,7 +865,7 @@ def _beyn(op, region, p, opt, rng, correction=None) -> _Beyn:
     else:
         z, w, X, trace = _integrate(op, region, p, opt, correction, probe=V).arrays()   # X = T^{-1} V: (B, N, ℓ)
         ap_value = complex(np.sum(w * trace))
-        ap = ArgumentPrinciple(ap_value, _count(ap_value), len(z))
+        ap = ArgumentPrinciple(ap_value, _count(ap_value, opt.integer_tol), len(z))
         k = ap.count
         if k == 0:
             return _Beyn(np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0), 0, ap)
