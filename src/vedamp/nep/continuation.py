@@ -25,6 +25,50 @@ which a real ``s`` is an eigenvalue (Newton's method on ``(q, t)`` at fixed
 either side and are continued in ``t`` to 1 like any other branch, in real
 arithmetic.  For fractional powers the negative real axis is the branch cut
 of ``s^α``; a branch that runs into it is reported as such.
+
+Recovery
+--------
+A branch whose step collapses (Newton fails however short the step in ``t``)
+is not given up at once.  In this order:
+
+1. **Smaller, relative steps.**  The branch is followed again from its last
+   accepted point with steps measured relative to ``t`` — continuation in
+   ``τ = log t``, i.e. the damping weight ``t = e^τ`` — down to
+   ``Δt/t = relative_min_step``; from ``t = 0`` the first step is scaled by the
+   speed ``|ds/dt| / |s|`` of the eigenvalue.  Heavily damped structures need
+   this: at −60 °C the WLF shift of Deltane 350 multiplies ``c0`` by about
+   5·10⁷, the pair meets the real axis at ``t ≈ 10⁻⁷`` and its real roots then
+   move over nine decades.  ``t ↦ e^τ`` is a monotone reparametrisation of the
+   same homotopy, so the path and its end — the branch's definition — do not
+   change.
+2. **Past a near-meeting.**  When a pair close to the real axis turns out not
+   to meet it (no minimum of ``t(s)`` there: it passes by a real eigenvalue, a
+   near-triple point), the complex path is resumed without switching.
+3. **A contour corrector.**  If Newton still cannot follow the branch, the
+   eigenvalues of ``T(·, t)`` inside a small disc around the prediction are
+   computed by Beyn's contour integral (:mod:`vedamp.nep.contour`) and the one
+   whose eigenvector continues the branch (largest MAC, which must be clear)
+   is taken; then path following resumes.  For fractional powers the disc must
+   stay off the branch cut.
+
+A branch that still fails ends with status ``"failed"`` and a message saying
+what was tried; :func:`vedamp.modes_at` turns it into a
+:class:`~vedamp.errors.ConvergenceError` naming the mode.
+
+Degenerate starts
+-----------------
+Starting eigenvalues that coincide within one problem (a repeated undamped
+frequency, ``M = K = I`` say) have no unique eigenvectors and a singular
+bordered system at ``t = 0``.  For each such cluster with right and left
+eigenspace bases ``Φ``, ``Ψ``, the first-order perturbation ``s = λ + t μ``
+satisfies the ``m × m`` problem ``Ψᴴ T_t Φ x = −μ Ψᴴ T_s Φ x``: its
+eigenvectors pick the combinations ``Φ x`` the damping continues, its
+eigenvalues ``μ`` are the initial slopes ``ds/dt``.  The branches of a cluster
+are ordered by decreasing ``Re μ`` (least damped first), then increasing
+``Im μ``.  Branches whose ``μ`` coincide as well stay degenerate (typically by
+symmetry: the damping does not touch them); their Newton steps are
+minimum-norm least-squares solutions, for which the eigenspace's extra null
+directions do no harm.
 """
 
 from __future__ import annotations
@@ -33,7 +77,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .split import SplitOperator
+from .split import SplitOperator, Term
 
 __all__ = ["ContinuationOptions", "Branch", "continuation"]
 
@@ -41,6 +85,12 @@ CONVERGED = "converged"
 OVERDAMPED = "overdamped"
 BRANCH_CUT = "branch_cut"
 FAILED = "failed"
+
+#: Names of the recovery routes, as in :attr:`Branch.recovery`.
+RELATIVE_STEPS = "relative steps"
+RESUMED_COMPLEX = "resumed past a near-meeting"
+CONTOUR_CORRECTOR = "contour corrector"
+DEGENERATE_START = "degenerate start"
 
 
 @dataclass(frozen=True)
@@ -50,7 +100,8 @@ class ContinuationOptions:
     Parameters
     ----------
     initial_step, max_step, min_step : float
-        Steps in the homotopy parameter ``t`` (dimensionless).
+        Steps in the homotopy parameter ``t`` (dimensionless).  A branch whose
+        step falls below ``min_step`` goes to the recovery routes.
     path_tol : float
         Relative Newton tolerance on ``s`` along the path.
     final_tol : float
@@ -62,6 +113,67 @@ class ContinuationOptions:
     axis_ratio : float
         A rejected step of a branch with ``|Im s| / |s|`` below this (and
         ``Re s < 0``) means the branch has reached the real axis.
+    corrector_slack : float
+        Acceptance test, part 1: the corrected point may lie at most
+        ``corrector_slack · |s|`` from the prediction (plus part 2).  0.1:
+        an eigenvalue that moves by more than a tenth of itself in one step
+        was not predicted, and more likely belongs to a neighbouring branch.
+    prediction_factor : float
+        Acceptance test, part 2: plus ``prediction_factor`` times the length
+        of the predictor step.  2.0: the Euler predictor's error is of the
+        order of its own step when the path bends, not more.
+    min_mac : float
+        Acceptance test, part 3: the eigenvector's MAC with the previous one
+        must be at least this.  0.6: along one branch it stays near 1 for any
+        step the other tests accept; a jump to another mode (orthogonal in the
+        mass metric) gives a MAC near 0.
+    fast_newton, grow_fast : int, float
+        After a corrector of at most ``fast_newton`` (2) Newton iterations the
+        step is multiplied by ``grow_fast`` (2.0): the path is nearly straight
+        there.
+    medium_newton, grow_medium : int, float
+        At most ``medium_newton`` (4) iterations: times ``grow_medium`` (1.3).
+    grow_slow : float
+        More iterations (up to ``max_newton``): times ``grow_slow`` (0.8), so
+        that Newton is not kept at the edge of its basin.
+    shrink : float
+        A rejected step is retried at ``shrink`` (0.4) times its length: more
+        than halving, since a rejection usually means the step was several
+        times too long, but not so much that a few rejections waste decades.
+    last_step_stretch : float
+        When the rest of the way to ``t = 1`` is at most ``last_step_stretch``
+        (1.5) times the step, the step is the rest of the way: no sliver of a
+        last step.
+    recover : bool
+        Use the recovery routes (module docstring) before giving a branch up.
+    relative_initial_step, relative_max_step, relative_min_step : float
+        Recovery route 1: steps ``Δt / t`` (0.3, 1.0 and 1e-10).  A relative
+        step below 1e-10 is of the order of the path tolerance: a branch that
+        needs smaller ones does not continue.
+    first_move : float
+        Recovery route 1 from ``t = 0`` (0.05): the unit of ``t`` is the
+        homotopy parameter at which the first-order prediction moves ``s`` by
+        this share of ``|s|`` — where the damping starts to matter.
+    contour_radius : float
+        Recovery route 3: radius of the disc searched, as a share of ``|s|``
+        (0.05), and at most this share of the distance to the branch cut.
+    contour_attempts : int
+        Recovery route 3: contour steps tried per branch (8) before it is
+        given up.
+    clear_mac : float
+        Recovery route 3: the eigenvalue taken must have a MAC of at least
+        ``clear_mac`` (0.9) with the branch and exceed every other candidate's
+        by 0.1 or more; otherwise the choice is not clear and the route stops.
+    cluster_tol : float
+        Starting eigenvalues of one problem closer than ``cluster_tol · |s|``
+        (1e-8) form a degenerate cluster; first-order slopes ``μ`` closer than
+        ``cluster_tol · |s|`` make a branch degenerate (least-squares Newton).
+        1e-8: far above the rounding error of a symmetric eigensolver (about
+        1e-15 relative), far below any frequency difference that matters.
+    singular_rcond : float
+        Least-squares Newton steps of degenerate branches drop singular values
+        below ``singular_rcond`` (1e-12) times the largest: the null
+        directions of a multiple eigenvalue sit at the rounding level.
     """
 
     initial_step: float = 0.3
@@ -72,6 +184,26 @@ class ContinuationOptions:
     max_newton: int = 7
     max_steps: int = 4000
     axis_ratio: float = 0.05
+    corrector_slack: float = 0.1
+    prediction_factor: float = 2.0
+    min_mac: float = 0.6
+    fast_newton: int = 2
+    grow_fast: float = 2.0
+    medium_newton: int = 4
+    grow_medium: float = 1.3
+    grow_slow: float = 0.8
+    shrink: float = 0.4
+    last_step_stretch: float = 1.5
+    recover: bool = True
+    relative_initial_step: float = 0.3
+    relative_max_step: float = 1.0
+    relative_min_step: float = 1e-10
+    first_move: float = 0.05
+    contour_radius: float = 0.05
+    contour_attempts: int = 8
+    clear_mac: float = 0.9
+    cluster_tol: float = 1e-8
+    singular_rcond: float = 1e-12
 
 
 @dataclass(frozen=True)
@@ -99,6 +231,11 @@ class Branch:
         Their eigenvectors.
     message : str
         Why a branch stopped, empty otherwise.
+    recovery : tuple of str
+        The recovery routes (and a degenerate start) this branch needed, in
+        order (:data:`RELATIVE_STEPS`, :data:`RESUMED_COMPLEX`,
+        :data:`CONTOUR_CORRECTOR`, :data:`DEGENERATE_START`); empty for a plain
+        path.
     """
 
     status: str
@@ -109,18 +246,95 @@ class Branch:
     real_roots: tuple = ()
     real_vectors: tuple = ()
     message: str = ""
+    recovery: tuple = ()
 
 
-def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
+# -- linear algebra --------------------------------------------------------------------------------------
+
+
+def _damping_mask(op) -> np.ndarray:
+    return np.array([term.damping for term in op.terms])
+
+
+def _dense_parts(op, s, t, p, q):
+    """Dense ``T`` and the products ``T q``, ``∂T/∂s q``, ``∂T/∂t q`` at a batch of points.
+
+    Sparse operators are densified point by point (used for degenerate
+    branches only).
+    """
+    if not op.sparse:
+        return op.linearised(s, t, p, q)
+    d = _damping_mask(op)
+    f, df = op.coefficients(s, p)
+    B, n = len(s), op.size
+    T = np.empty((B, n, n), dtype=complex)
+    Tq, dTq, Ttq = (np.empty((B, n), dtype=complex) for _ in range(3))
+    for b in range(B):
+        w = np.where(d, t[b], 1.0)
+        T[b] = op.sparse_matrix(w * f[b]).toarray()
+        Tq[b] = T[b] @ q[b]
+        dTq[b] = op.sparse_matrix(w * df[b]) @ q[b]
+        Ttq[b] = op.sparse_matrix(d * f[b]) @ q[b]
+    return T, Tq, dTq, Ttq
+
+
+def _least_squares_bordered(op, s, t, p, q, c, unknown, tangent, rcond):
+    """:meth:`SplitOperator.bordered_solve` by minimum-norm least squares (truncated SVD).
+
+    For branches on a multiple eigenvalue, where the bordered matrix is
+    singular: singular values below ``rcond`` times the largest are dropped.
+    """
+    T, Tq, dTq, Ttq = _dense_parts(op, s, t, p, q)
+    B, n = len(s), op.size
+    J = np.zeros((B, n + 1, n + 1), dtype=complex)
+    J[:, :n, :n] = T
+    J[:, :n, n] = dTq if unknown == "s" else Ttq
+    J[:, n, :n] = np.conj(c)
+    rhs = -np.concatenate([Tq, (np.einsum("bi,bi->b", np.conj(c), q) - 1.0)[:, None]], axis=1)[..., None]
+    if tangent:
+        rhs = np.concatenate([rhs, -np.concatenate([Ttq, np.zeros((B, 1))], axis=1)[..., None]], axis=2)
+    try:
+        U, S, Vh = np.linalg.svd(J)
+    except np.linalg.LinAlgError:
+        return np.zeros((B, n + 1), complex), np.zeros((B, n + 1), complex), np.zeros(B, dtype=bool)
+    inv = np.where(S > rcond * S[:, :1], 1.0 / np.where(S > 0, S, 1.0), 0.0)
+    z = np.conj(np.swapaxes(Vh, 1, 2)) @ (inv[..., None] * (np.conj(np.swapaxes(U, 1, 2)) @ rhs))
+    ok = np.all(np.isfinite(z), axis=(1, 2))
+    return z[..., 0], (z[..., 1] if tangent else None), ok
+
+
+def _bordered(op, s, t, p, q, c, unknown, tangent, lsq, rcond):
+    """The bordered solve; rows flagged in ``lsq`` by least squares."""
+    if lsq is None or not lsq.any():
+        return op.bordered_solve(s, t, p, q, c, unknown, tangent)
+    x = np.zeros((len(s), op.size + 1), dtype=complex)
+    y = np.zeros_like(x) if tangent else None
+    ok = np.zeros(len(s), dtype=bool)
+    for rows, solver in ((np.nonzero(~lsq)[0], None), (np.nonzero(lsq)[0], _least_squares_bordered)):
+        if not len(rows):
+            continue
+        args = (s[rows], t[rows], p[rows], q[rows], c[rows], unknown, tangent)
+        xr, yr, okr = op.bordered_solve(*args) if solver is None else solver(op, *args, rcond)
+        x[rows], ok[rows] = xr, okr
+        if tangent:
+            y[rows] = yr
+    return x, y, ok
+
+
+def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=None, rcond=1e-12):
     """Newton's method on ``T(s,t) q = 0, c^H q = 1`` for a batch.
 
     ``unknown`` is ``"s"`` (``t`` fixed: the eigenvalue problem) or ``"t"``
-    (``s`` fixed, real: where on the homotopy a real ``s`` is an eigenvalue).
-    Returns the updated ``s, q, t``, a convergence mask and iteration counts.
+    (``s`` fixed, real: where on the homotopy a real ``s`` is an eigenvalue;
+    its tolerance is relative to ``|t|``, which may be as small as 1e-8 for a
+    heavily damped structure).  Returns the updated ``s, q, t``, a
+    convergence mask and iteration counts.
 
     With ``tangent`` (an array of shape (B, N+1), updated in place), each
     iteration also solves, with the same matrix, for the tangent
     ``(dq/dt, ds/dt)`` of the branch — the predictor of the next step.
+    Rows flagged in ``lsq`` (degenerate branches) take least-squares steps
+    (singular values below ``rcond`` dropped).
     """
     s = s.copy()
     q = q.copy()
@@ -134,7 +348,8 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
         if not live.any():
             break
         idx = np.nonzero(live)[0]
-        x, xt, ok = op.bordered_solve(s[idx], t[idx], p[idx], q[idx], c[idx], unknown, tangent is not None)
+        x, xt, ok = _bordered(op, s[idx], t[idx], p[idx], q[idx], c[idx], unknown, tangent is not None,
+                              None if lsq is None else lsq[idx], rcond)
         if tangent is not None:
             tangent[idx[ok]] = xt[ok]
         bad[idx[~ok]] = True
@@ -146,11 +361,19 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None):
             step = np.abs(x[:, -1]) / np.maximum(np.abs(s[idx]), 1e-300)
         else:
             t[idx] += x[:, -1].real
-            step = np.abs(x[:, -1].real) / np.maximum(np.abs(t[idx]), 1.0)
+            step = np.abs(x[:, -1].real) / np.maximum(np.abs(t[idx]), 1e-300)
         step_q = np.linalg.norm(x[:, :-1], axis=1) / np.maximum(np.linalg.norm(q[idx], axis=1), 1e-300)
         # Newton converges quadratically: after a correction of relative size
         # δ the error is of order δ², so δ ≤ √tol means an error of order tol
         conv = (step <= np.sqrt(tol)) & (step_q <= np.sqrt(tol))
+        # in a cluster of nearly equal eigenvalues (all five creep roots
+        # −k/c of a frame at −60 °C agree to 13 digits) the eigenvector is
+        # ill-determined and its updates stay at the noise level: with the
+        # eigenvalue settled, a backward error of at most tol is convergence
+        settled = (step <= np.sqrt(tol)) & ~conv
+        if settled.any():
+            k = idx[settled]
+            conv[settled] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
         done[idx[conv]] = True
         blown = ~np.isfinite(s[idx]) | (np.abs(s[idx]) > 1e150) | ~np.isfinite(t[idx])
         bad[idx[blown]] = True
@@ -168,20 +391,77 @@ def _normaliser(q):
     return q / np.einsum("bi,bi->b", np.conj(q), q)[:, None]
 
 
+# -- path following ----------------------------------------------------------------------------------------
+
 MEETING = "meeting"  # internal: a real problem's branch next to the real axis
 
 
-def _path(op, s, q, t, p, opt, real, allow_switch):
+@dataclass
+class _Track:
+    """Branches being followed: arrays of shape (B,) or (B, N), updated in place."""
+
+    s: np.ndarray
+    q: np.ndarray
+    t: np.ndarray
+    status: np.ndarray
+    messages: list
+    steps: np.ndarray
+    recovery: list
+
+    @classmethod
+    def start(cls, s, q, t):
+        B = len(s)
+        return cls(np.array(s, dtype=complex), np.array(q, dtype=complex), np.array(t, dtype=float),
+                   np.array([""] * B, dtype=object), [""] * B, np.zeros(B, dtype=int), [[] for _ in range(B)])
+
+    def take(self, rows, s, q, t, status, messages, steps):
+        """Store the results of a path run on branches ``rows``."""
+        self.s[rows], self.q[rows], self.t[rows] = s, q, t
+        self.status[rows] = status
+        self.steps[rows] += steps
+        for i, b in enumerate(rows):
+            self.messages[b] = messages[i]
+
+
+def _step_sizes(opt, relative, tangent, ok_tan, s):
+    """Initial steps, their unit of ``t``, and the step bounds of a path run.
+
+    Linear steps are absolute in ``t``.  Relative steps are ``Δt = h · max(t, unit)``
+    with ``unit`` the ``t`` at which the tangent moves ``s`` by
+    ``first_move · |s|`` (capped at 1): continuation in ``log t`` once ``t``
+    exceeds it.
+    """
+    B = len(s)
+    if not relative:
+        return np.full(B, opt.initial_step), np.ones(B), opt.min_step, opt.max_step
+    rate = np.abs(tangent[:, -1]) / np.maximum(np.abs(s), 1e-300)
+    unit = np.where(ok_tan & (rate > 0), np.minimum(opt.first_move / np.where(rate > 0, rate, 1.0), 1.0), 1.0)
+    return np.full(B, opt.relative_initial_step), unit, opt.relative_min_step, opt.relative_max_step
+
+
+def _path(op, s, q, t, p, opt, real, allow_switch, relative=False, start=None, lsq=None):
     """Predictor–corrector from each branch's ``t`` to 1 (batched).
 
-    Returns ``s, q, t, status, messages, steps``; status is CONVERGED,
-    MEETING (a real problem's pair about to meet on the real axis),
-    BRANCH_CUT or FAILED.
+    Parameters
+    ----------
+    relative : bool
+        Steps relative to ``t`` (recovery route 1) instead of absolute.
+    start : tuple (mask, tangents), optional
+        Tangents ``(dq/dt, ds/dt)`` to use at the starting points flagged in
+        ``mask`` (degenerate starts, where the bordered system is singular).
+    lsq : ndarray of bool, optional
+        Degenerate branches (least-squares Newton steps).
+
+    Returns
+    -------
+    tuple
+        ``s, q, t, status, messages, steps``; status is CONVERGED, MEETING (a
+        real problem's pair about to meet on the real axis), BRANCH_CUT or
+        FAILED.  A branch that stopped is at its last accepted point.
     """
     B = len(s)
     s, q, t = s.copy(), q.copy(), np.array(t, dtype=float)
     c = _normaliser(q)
-    h = np.full(B, opt.initial_step)
     steps = np.zeros(B, dtype=int)
     status = np.array([""] * B, dtype=object)
     messages = [""] * B
@@ -192,25 +472,32 @@ def _path(op, s, q, t, p, opt, real, allow_switch):
     ok_tan = np.ones(B, dtype=bool)
     if active.any():
         a = np.nonzero(active)[0]
-        _, tangent[a], ok_tan[a] = op.bordered_solve(s[a], t[a], p[a], q[a], c[a], "s", tangent=True)
+        _, tangent[a], ok_tan[a] = _bordered(op, s[a], t[a], p[a], q[a], c[a], "s", True,
+                                             None if lsq is None else lsq[a], opt.singular_rcond)
+    if start is not None:
+        given, values = start
+        tangent[given], ok_tan[given] = values[given], True
+    h, unit, h_min, h_max = _step_sizes(opt, relative, tangent, ok_tan, s)
     for _ in range(opt.max_steps):
         if not active.any():
             break
         a = np.nonzero(active)[0]
-        # the rest of the way if it is at most half a step more: no sliver of a last step
+        base = np.maximum(t[a], unit[a]) if relative else unit[a]
+        dt = h[a] * base
+        # the rest of the way if it is at most a little more than a step: no sliver of a last step
         rest = 1.0 - t[a]
-        hh = np.where(rest <= 1.5 * h[a], rest, h[a])
+        dt = np.where(rest <= opt.last_step_stretch * dt, rest, dt)
         qa = q[a]
-        s_pred = s[a] + hh * tangent[a, -1]
-        q_pred = qa + hh[:, None] * tangent[a, :-1]
-        t_new = t[a] + hh
+        s_pred = s[a] + dt * tangent[a, -1]
+        q_pred = qa + dt[:, None] * tangent[a, :-1]
+        t_new = t[a] + dt
         tan_new = tangent[a].copy()
         s_c, q_c, _, conv, iters = _newton(op, s_pred, q_pred, t_new, p[a], c[a], opt.path_tol, opt.max_newton,
-                                           tangent=tan_new)
-        scale = np.abs(s[a])
+                                           tangent=tan_new, lsq=None if lsq is None else lsq[a],
+                                           rcond=opt.singular_rcond)
         ok = conv & ok_tan[a]
-        ok &= np.abs(s_c - s_pred) <= 0.1 * scale + 2.0 * np.abs(s_pred - s[a])
-        ok &= _mac(q_c, qa) >= 0.6
+        ok &= np.abs(s_c - s_pred) <= opt.corrector_slack * np.abs(s[a]) + opt.prediction_factor * np.abs(s_pred - s[a])
+        ok &= _mac(q_c, qa) >= opt.min_mac
         if real:
             s_c = s_c.real.astype(complex)
             q_c = q_c.real.astype(complex)
@@ -222,40 +509,176 @@ def _path(op, s, q, t, p, opt, real, allow_switch):
         acc = a[ok]
         s[acc], q[acc], t[acc] = s_c[ok], q_c[ok], t_new[ok]
         tangent[acc] = tan_new[ok].real if real else tan_new[ok]
+        ok_tan[acc] = True
         c[acc] = _normaliser(q[acc])
         steps[acc] += 1
-        grow = np.where(iters[ok] <= 2, 2.0, np.where(iters[ok] <= 4, 1.3, 0.8))
-        h[acc] = np.minimum(hh[ok] * grow, opt.max_step)
+        grow = np.where(iters[ok] <= opt.fast_newton, opt.grow_fast,
+                        np.where(iters[ok] <= opt.medium_newton, opt.grow_medium, opt.grow_slow))
+        h[acc] = np.minimum(dt[ok] / base[ok] * grow, h_max)
         finished = acc[t[acc] >= 1.0 - 1e-15]
         t[finished] = 1.0
         status[finished] = CONVERGED
         active[finished] = False
         rej = a[~ok]
-        h[rej] = 0.4 * hh[~ok]
+        h[rej] = opt.shrink * dt[~ok] / base[~ok]
         near_axis = (np.abs(s[rej].imag) < opt.axis_ratio * np.abs(s[rej])) & (s[rej].real < 0)
         if op.real and not real and allow_switch:
             meet = rej[near_axis]
             status[meet] = MEETING
             active[meet] = False
-        collapsed = rej[(h[rej] < opt.min_step) & active[rej]]
+        collapsed = rej[(h[rej] < h_min) & active[rej]]
         for b in collapsed:
             active[b] = False
-            close = abs(s[b].imag) < opt.axis_ratio * abs(s[b]) and s[b].real < 0
-            if close and op.real and not real:
-                status[b] = MEETING
-            elif close and not real:
-                status[b] = BRANCH_CUT
-                messages[b] = (
-                    f"the pair reached the branch cut of s^alpha (negative real axis) at homotopy "
-                    f"parameter t = {t[b]:.4g}; no eigenvalue of the principal sheet continues it"
-                )
-            else:
-                status[b] = FAILED
-                messages[b] = f"continuation step collapsed at homotopy parameter t = {t[b]:.4g}, s = {s[b]:.6g}"
+            status[b], messages[b] = _collapse(op, s[b], t[b], real, opt)
     for b in np.nonzero(active)[0]:
         status[b] = FAILED
         messages[b] = f"no convergence after {opt.max_steps} continuation steps (t = {t[b]:.4g})"
     return s, q, t, status, messages, steps
+
+
+def _collapse(op, s, t, real, opt):
+    """Status and message of a branch whose step collapsed at ``(s, t)``."""
+    close = abs(s.imag) < opt.axis_ratio * abs(s) and s.real < 0
+    if close and op.real and not real:
+        return MEETING, ""
+    if close and not real:
+        return BRANCH_CUT, (f"the pair reached the branch cut of s^alpha (negative real axis) at homotopy "
+                            f"parameter t = {t:.4g}; no eigenvalue of the principal sheet continues it")
+    return FAILED, f"continuation step collapsed at homotopy parameter t = {t:.4g}, s = {s:.6g}"
+
+
+def _follow(op, track, rows, p, opt, real, allow_switch, start=None, lsq=None):
+    """Follow branches ``rows`` of ``track`` to ``t = 1``, with recovery routes 1 and 3 for failures.
+
+    ``start`` and ``lsq`` are indexed like ``rows``.
+    """
+    rows = np.asarray(rows, dtype=int)
+    if not len(rows):
+        return
+    track.take(rows, *_path(op, track.s[rows], track.q[rows], track.t[rows], p[rows], opt, real, allow_switch,
+                            False, start, lsq))
+    if not opt.recover:
+        return
+    for route in (RELATIVE_STEPS, CONTOUR_CORRECTOR):
+        k = np.nonzero(track.status[rows] == FAILED)[0]
+        if not len(k):
+            return
+        failed = rows[k]
+        before = [track.messages[b] for b in failed]
+        sub_lsq = None if lsq is None else lsq[k]
+        if route == RELATIVE_STEPS:
+            sub_start = None
+            if start is not None:  # a degenerate start that never left t = 0 keeps its tangent
+                sub_start = (start[0][k] & (track.t[failed] == 0.0), start[1][k])
+            out = _path(op, track.s[failed], track.q[failed], track.t[failed], p[failed], opt, real,
+                        allow_switch, True, sub_start, sub_lsq)
+        else:
+            out = _contour_path(op, track.s[failed], track.q[failed], track.t[failed], p[failed], opt, real,
+                                allow_switch, sub_lsq)
+        track.take(failed, *out)
+        for i, b in enumerate(failed):
+            track.recovery[b].append(route)
+            if track.status[b] == FAILED:
+                track.messages[b] = f"{before[i]}; then with {route}: {track.messages[b]}"
+
+
+# -- recovery route 3: a contour corrector -------------------------------------------------------------------
+
+
+def _at_homotopy(op, t: float) -> SplitOperator:
+    """``T(·, t)`` as a split operator at homotopy parameter 1 (damping terms scaled by ``t``)."""
+
+    def scaled(fn):
+        def g(s, p):
+            f, df = fn(s, p)
+            return t * f, t * df
+        return g
+
+    terms = [Term(term.matrix, scaled(term.function) if term.damping else term.function, term.damping, term.name)
+             for term in op.terms]
+    return SplitOperator(terms, n_problems=op.n_problems, real=op.real)
+
+
+def _disc_radius(op, s, opt) -> float:
+    """Radius of the disc searched around ``s``: a share of ``|s|``, off the branch cut for fractional powers."""
+    r = opt.contour_radius * abs(s)
+    if not op.real:
+        cut = abs(s.imag) if s.real <= 0 else abs(s)  # distance to (−∞, 0]
+        r = min(r, 0.5 * cut)
+    return r
+
+
+def _contour_step(op, s, q, t, p, opt, real, dt):
+    """One step of route 3: the eigenpair of ``T(·, t + dt)`` near ``s`` that continues ``(s, q)``.
+
+    Returns ``(s, q)`` or a string saying why there is none.
+    """
+    from .contour import ContourOptions, circle, contour_eigenvalues  # contour imports this module
+
+    radius = _disc_radius(op, s, opt)
+    if not radius > 0:
+        return "no disc fits between the eigenvalue and the branch cut"
+    try:
+        found = contour_eigenvalues(_at_homotopy(op, t + dt), circle(s, radius), int(p), ContourOptions())
+    except (ArithmeticError, ValueError, RuntimeError, np.linalg.LinAlgError) as err:
+        return f"contour solver failed ({err})"
+    lam, vecs = found.eigenvalues[found.certified], found.vectors[found.certified]
+    if real:
+        keep = np.abs(lam.imag) <= 1e-8 * np.abs(lam)
+        lam, vecs = lam[keep].real.astype(complex), vecs[keep]
+    else:
+        keep = lam.imag > 1e-7 * np.abs(lam)
+        lam, vecs = lam[keep], vecs[keep]
+    if not len(lam):
+        return f"no eigenvalue within {radius:.3g} of s = {s:.6g}"
+    mac = _mac(vecs, np.broadcast_to(q, vecs.shape))
+    order = np.argsort(mac)[::-1]
+    best = mac[order[0]]
+    second = mac[order[1]] if len(lam) > 1 else 0.0
+    if best < opt.clear_mac or second > best - 0.1:
+        return f"no clear continuation among {len(lam)} eigenvalues near s = {s:.6g} (MAC {best:.3f}, {second:.3f})"
+    v = vecs[order[0]] / np.vdot(q, vecs[order[0]]) * np.vdot(q, q)  # in phase with q
+    return lam[order[0]], (v.real.astype(complex) if real else v)
+
+
+def _contour_path(op, s, q, t, p, opt, real, allow_switch, lsq=None):
+    """Recovery route 3: contour steps over the hard points, path following (relative steps) in between.
+
+    Same arguments and results as :func:`_path`.
+    """
+    B = len(s)
+    s, q, t = s.copy(), q.copy(), np.array(t, dtype=float)
+    status = np.array([FAILED] * B, dtype=object)
+    messages = [""] * B
+    steps = np.zeros(B, dtype=int)
+    for b in range(B):
+        pb = p[b:b + 1]
+        lb = None if lsq is None else lsq[b:b + 1]
+        why = f"{opt.contour_attempts} contour steps did not get past the hard points"
+        for _ in range(opt.contour_attempts):
+            got, dt = "", opt.relative_initial_step * max(t[b], 1e-3)
+            for _ in range(4):  # halve the step until the branch is found in the disc
+                dt = min(dt, 1.0 - t[b])
+                got = _contour_step(op, s[b], q[b], t[b], p[b], opt, real, dt)
+                if not isinstance(got, str):
+                    break
+                dt /= 2.0
+            if isinstance(got, str):
+                why = f"contour step at t = {t[b]:.4g}: {got}"
+                break
+            s[b], q[b], t[b] = got[0], got[1], t[b] + dt
+            steps[b] += 1
+            out = _path(op, s[b:b + 1], q[b:b + 1], t[b:b + 1], pb, opt, real, allow_switch, True, None, lb)
+            s[b], q[b], t[b] = out[0][0], out[1][0], out[2][0]
+            status[b], messages[b], steps[b] = out[3][0], out[4][0], steps[b] + out[5][0]
+            if status[b] != FAILED:
+                break
+        if status[b] == FAILED:
+            messages[b] = why
+    return s, q, t, status, messages, steps
+
+
+# -- pairs meeting on the real axis ------------------------------------------------------------------------
 
 
 def _realify(q):
@@ -264,7 +687,7 @@ def _realify(q):
     return v.real.astype(complex)
 
 
-def _meet(op, s_b, q_b, t_b, p, opt):
+def _meet(op, s_b, q_b, t_b, p, opt, lsq=None):
     """Where a batch of pairs meets the real axis, and the two real branches leaving it.
 
     On the real axis the eigenproblem is real and ``t(s)`` (the homotopy
@@ -276,7 +699,7 @@ def _meet(op, s_b, q_b, t_b, p, opt):
     -------
     kind : ndarray of str
         ``"real"`` (meets before t = 1), ``"complex"`` (still complex at
-        t = 1) or ``"failed"``.
+        t = 1) or ``"failed"`` (no meeting point found).
     s_f, t_f : ndarray
         Meeting point and homotopy parameter there.
     starts : tuple
@@ -286,6 +709,9 @@ def _meet(op, s_b, q_b, t_b, p, opt):
     K = len(s_b)
     q_r = _realify(q_b)
     c = _normaliser(q_r)
+    newton = lambda S, Q, T, P, C, L, tol: _newton(op, S, Q, T, P, C, tol, 15, unknown="t", lsq=L,
+                                                   rcond=opt.singular_rcond)
+    lsq = np.zeros(K, dtype=bool) if lsq is None else lsq
     # sample t(s) on a scale where its curvature stands out of Newton's noise
     w = np.maximum(np.abs(s_b.imag), 1e-3 * np.abs(s_b))
     s0 = s_b.real.copy()
@@ -300,8 +726,8 @@ def _meet(op, s_b, q_b, t_b, p, opt):
         if not len(live):
             break
         S = (s0[live, None] + offsets[None, :] * w[live, None]).ravel().astype(complex)
-        _, qq, tt, conv, _ = _newton(op, S, rep(q_mid[live]), rep(t_mid[live]), rep(p[live]), rep(c[live]),
-                                     1e-12, 15, unknown="t")
+        _, qq, tt, conv, _ = newton(S, rep(q_mid[live]), rep(t_mid[live]), rep(p[live]), rep(c[live]),
+                                    rep(lsq[live]), 1e-12)
         tt = tt.reshape(-1, 3)
         qq = qq.reshape(len(live), 3, -1)
         conv = conv.reshape(-1, 3).all(axis=1) & (S.real.reshape(-1, 3)[:, 2] < 0)
@@ -324,7 +750,7 @@ def _meet(op, s_b, q_b, t_b, p, opt):
         t_mid[j] = tt[down, side]
         w[j] *= 1.5
     kind[(refined < 2) & (kind == "real")] = "failed"
-    _, q_f, t_f, conv, _ = _newton(op, s0.astype(complex), q_mid, t_mid, p, c, 1e-13, 15, unknown="t")
+    _, q_f, t_f, conv, _ = newton(s0.astype(complex), q_mid, t_mid, p, c, lsq, 1e-13)
     kind[~conv] = "failed"
     kind[(_mac(q_f, q_b) < 0.8) & (kind == "real")] = "failed"
     kind[(t_f >= 1.0) & (kind == "real")] = "complex"
@@ -343,17 +769,194 @@ def _meet(op, s_b, q_b, t_b, p, opt):
             break
         rows = np.stack([2 * todo, 2 * todo + 1], axis=1).ravel()
         S[rows] = np.stack([s0[todo] + delta[todo], s0[todo] - delta[todo]], axis=1).ravel()
-        _, q2, t2, conv2, _ = _newton(op, S[rows], rep(q_f[todo]), rep(t_f[todo]), rep(p[todo]), rep(c[todo]),
-                                      1e-12, 15, unknown="t")
+        _, q2, t2, conv2, _ = newton(S[rows], rep(q_f[todo]), rep(t_f[todo]), rep(p[todo]), rep(c[todo]),
+                                     rep(lsq[todo]), 1e-12)
         # both starts must lie on this pair's real branch: t above the
         # meeting value and an eigenvector like the one at the meeting point
-        good = conv2 & (t2 > rep(t_f[todo]) - 1e-12) & (_mac(q2, rep(q_f[todo])) >= 0.5)
+        good = conv2 & (t2 > rep(t_f[todo]) * (1.0 - 1e-12)) & (_mac(q2, rep(q_f[todo])) >= 0.5)
         good = good.reshape(-1, 2).all(axis=1)
         Q[rows], Tm[rows] = q2.real.astype(complex), t2
         todo = todo[~good]
         delta[todo] /= 4.0  # too far: the step reached another branch
     kind[todo] = "failed"
     return kind, s0, t_f, (S, Q, Tm)
+
+
+def _resolve_meetings(op, track, p, opt, lsq):
+    """Turn the MEETING branches of ``track`` into overdamped pairs (or resume them as complex ones).
+
+    Returns
+    -------
+    dict
+        Branch index → ``(roots, vectors)`` of each overdamped pair, smaller
+        magnitude first.
+    """
+    real_roots: dict[int, tuple] = {}
+    for attempt in range(2):
+        meet = np.nonzero(track.status == MEETING)[0]
+        if not len(meet):
+            break
+        kind, s_f, t_f, (S, Q, Tm) = _meet(op, track.s[meet], track.q[meet], track.t[meet], p[meet], opt, lsq[meet])
+        # still complex at t = 1, or no minimum of t(s) here (the pair passes
+        # close to the axis, by a real eigenvalue): resume the complex path
+        # without early switching; it comes back here if it collapses near the axis
+        again = meet[(kind == "complex") | (kind == "failed")]
+        if attempt == 0:
+            if opt.recover:
+                for b in meet[kind == "failed"]:
+                    track.recovery[b].append(RESUMED_COMPLEX)
+            else:
+                again = meet[kind == "complex"]
+            _follow(op, track, again, p, opt, False, False, lsq=lsq[again])
+        for b in meet[kind == "failed"]:
+            if attempt > 0 or not opt.recover:
+                track.status[b] = FAILED
+                track.messages[b] = (f"could not follow the pair onto the real axis near s = {track.s[b].real:.6g} "
+                                     f"(t = {track.t[b]:.4g})")
+        for b in meet[kind == "complex"]:
+            if attempt > 0:
+                track.status[b] = FAILED
+                track.messages[b] = f"near-critically damped pair at s = {track.s[b]:.6g} could not be resolved"
+        real = np.nonzero(kind == "real")[0]
+        if len(real):
+            real_roots.update(_real_pairs(op, track, meet[real], s_f[real], t_f[real], (S, Q, Tm), real, p, opt,
+                                          lsq))
+    return real_roots
+
+
+def _real_pairs(op, track, owners, s_f, t_f, starts, real, p, opt, lsq):
+    """Follow the two real branches of each pair met on the axis to ``t = 1``; record the outcome in ``track``."""
+    S, Q, Tm = starts
+    rows = np.stack([2 * real, 2 * real + 1], axis=1).ravel()
+    pr = np.repeat(p[owners], 2)
+    lr = np.repeat(lsq[owners], 2)
+    rs, rq, rt = S[rows], Q[rows], Tm[rows]
+    # branches that already passed t = 1 between the meeting point and their start
+    past = rt >= 1.0
+    if past.any():
+        sf, tf = np.repeat(s_f, 2)[past], np.repeat(t_f, 2)[past]
+        rs[past] = sf + (rs[past].real - sf) * np.sqrt((1.0 - tf) / (rt[past] - tf))
+        rt[past] = 1.0
+    sub = _Track.start(rs, rq, rt)
+    _follow(op, sub, np.arange(len(rs)), pr, opt, True, False, lsq=lr)
+    rs, rq, _, conv, _ = _newton(op, sub.s, sub.q, np.ones(len(rs)), pr, _normaliser(sub.q), opt.final_tol, 30,
+                                 lsq=lr, rcond=opt.singular_rcond)
+    out = {}
+    for i, b in enumerate(owners):
+        pair = (2 * i, 2 * i + 1)
+        for j in pair:
+            track.recovery[b].extend(r for r in sub.recovery[j] if r not in track.recovery[b])
+        track.steps[b] += sum(sub.steps[j] for j in pair)
+        if any(sub.status[j] != CONVERGED or not conv[j] or abs(rs[j].imag) > 0 for j in pair):
+            track.status[b] = FAILED
+            why = next((sub.messages[j] for j in pair if sub.messages[j]), "real root did not converge")
+            track.messages[b] = f"overdamped pair met at s = {s_f[i]:.6g}: {why}"
+            continue
+        roots = [rs[j].real for j in pair]
+        order = np.argsort(np.abs(roots))
+        out[b] = (tuple(float(roots[j]) for j in order), tuple(rq[pair[j]] for j in order))
+        track.status[b] = OVERDAMPED
+        track.messages[b] = f"the pair met on the real axis at t = {t_f[i]:.4g}, s = {s_f[i]:.6g}"
+    return out
+
+
+# -- degenerate starts ---------------------------------------------------------------------------------------
+
+
+def _clusters(s, p, tol):
+    """Index arrays (two or more) of starting eigenvalues of one problem within ``tol`` relative."""
+    order = np.lexsort((np.abs(s), p))
+    groups, current = [], [order[0]] if len(order) else []
+    for i in order[1:]:
+        j = current[0]
+        if p[i] == p[j] and abs(s[i] - s[j]) <= tol * abs(s[j]):
+            current.append(i)
+        else:
+            groups.append(current)
+            current = [i]
+    groups.append(current)
+    return [np.array(g) for g in groups if len(g) > 1]
+
+
+def _matrices_at_start(op, lam, p):
+    """``T``, ``∂T/∂s`` and ``∂T/∂t`` at ``(lam, t = 0)`` for problem ``p`` (dense arrays or sparse matrices)."""
+    if not op.sparse:
+        T, Ts, Tt = op.matrices(np.array([lam]), np.zeros(1), np.array([p]))
+        return T[0], Ts[0], Tt[0]
+    d = _damping_mask(op)
+    f, df = op.coefficients(np.array([lam]), np.array([p]))
+    w = np.where(d, 0.0, 1.0)
+    return op.sparse_matrix(w * f[0]), op.sparse_matrix(w * df[0]), op.sparse_matrix(d * f[0])
+
+
+def _left_eigenspace(T, Ts, lam, Phi, sparse):
+    """Left eigenvectors ``Ψ`` (``Ψᴴ T = 0``) of a multiple eigenvalue, by inverse iteration.
+
+    Two steps with ``T(λ + δ)ᴴ ≈ (T + δ T_s)ᴴ``, ``δ = 10⁻⁶ |λ|``, from ``conj(Φ)``
+    (exact for complex-symmetric ``T``): each multiplies the share of the
+    other eigenvalues by about ``δ`` over their distance.
+    """
+    shifted = T + (1e-6 * abs(lam)) * Ts
+    if sparse:
+        import scipy.sparse.linalg as spla
+
+        solve = spla.splu(shifted.conj().T.tocsc()).solve
+    else:
+        lu = shifted.conj().T
+        solve = lambda Y: np.linalg.solve(lu, Y)
+    Y = np.conj(Phi)
+    for _ in range(2):
+        Y, _ = np.linalg.qr(solve(np.asarray(Y, dtype=complex)))
+    return Y
+
+
+def _first_order(op, lam, p, Phi):
+    """Slopes ``μ = ds/dt`` at ``t = 0`` and combinations ``x`` of a cluster: ``Ψᴴ T_t Φ x = −μ Ψᴴ T_s Φ x``."""
+    T, Ts, Tt = _matrices_at_start(op, lam, p)
+    Psi = _left_eigenspace(T, Ts, lam, Phi, op.sparse)
+    A = np.conj(Psi).T @ (Tt @ Phi)
+    Bm = np.conj(Psi).T @ (Ts @ Phi)
+    mu, X = np.linalg.eig(-np.linalg.solve(Bm, A))
+    return mu, X
+
+
+def _degenerate_starts(op, s, q, p, opt):
+    """Starting pairs with clusters of equal eigenvalues replaced by the combinations the damping continues.
+
+    Returns
+    -------
+    s, q : ndarray
+        Starting eigenvalues and eigenvectors (rotated within clusters,
+        ordered by decreasing ``Re μ``, then increasing ``Im μ``).
+    start : tuple (mask, tangents) or None
+        The initial tangents ``(0, μ)`` of the clustered branches.
+    lsq : ndarray of bool
+        Branches whose slope ``μ`` is shared within the cluster as well.
+    """
+    B, N = q.shape
+    lsq = np.zeros(B, dtype=bool)
+    groups = _clusters(s, p, opt.cluster_tol)
+    if not groups:
+        return s, q, None, lsq
+    s, q = s.copy(), q.copy()
+    given = np.zeros(B, dtype=bool)
+    tangents = np.zeros((B, N + 1), dtype=complex)
+    for idx in groups:
+        lam = complex(np.mean(s[idx]))
+        mu, X = _first_order(op, lam, int(p[idx[0]]), q[idx].T)
+        order = np.lexsort((mu.imag, -mu.real))
+        mu, X = mu[order], X[:, order]
+        V = (q[idx].T @ X).T
+        V /= np.linalg.norm(V, axis=1)[:, None]
+        s[idx], q[idx] = lam, V
+        given[idx] = True
+        tangents[idx, -1] = mu
+        same = np.abs(mu[:, None] - mu[None, :]) <= opt.cluster_tol * abs(lam)
+        lsq[idx] = same.sum(axis=1) > 1
+    return s, q, (given, tangents), lsq
+
+
+# -- the solver ------------------------------------------------------------------------------------------------
 
 
 def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions | None = None):
@@ -366,7 +969,9 @@ def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions
     s0 : array_like of complex, shape (B,)
         Eigenvalues of ``T(s, 0)`` to start from (upper half plane).
     q0 : array_like, shape (B, N)
-        Their eigenvectors.
+        Their eigenvectors.  For a multiple eigenvalue (starts of one problem
+        within ``cluster_tol``) any basis of its eigenspace; the branches then
+        start from the combinations the damping picks (module docstring).
     p : array_like of int, shape (B,), optional
         Problem index of each branch (default 0).
     options : ContinuationOptions, optional
@@ -374,79 +979,41 @@ def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions
     Returns
     -------
     list of Branch
-        One per starting pair, in order.
+        One per starting pair, in order (within a cluster of equal starting
+        eigenvalues: least damped first at small ``t``).
     """
     opt = options or ContinuationOptions()
     s = np.array(s0, dtype=complex).ravel()
     q = np.array(q0, dtype=complex).reshape(len(s), op.size)
     B = len(s)
     p = np.zeros(B, dtype=int) if p is None else np.asarray(p, dtype=int).ravel()
-    s, q, t, status, messages, steps = _path(op, s, q, np.zeros(B), p, opt, real=False, allow_switch=True)
-    real_roots: dict[int, tuple] = {}
-
-    for attempt in range(2):
-        meet = np.nonzero(status == MEETING)[0]
-        if not len(meet):
-            break
-        kind, s_f, t_f, (S, Q, Tm) = _meet(op, s[meet], q[meet], t[meet], p[meet], opt)
-        # still complex at t = 1: resume the complex path, without early switching
-        again = meet[kind == "complex"]
-        if len(again):
-            if attempt == 0:
-                out = _path(op, s[again], q[again], t[again], p[again], opt, real=False, allow_switch=False)
-                s[again], q[again], t[again] = out[0], out[1], out[2]
-                status[again] = out[3]
-                for i, b in enumerate(again):
-                    messages[b] = out[4][i]
-                steps[again] += out[5]
-            else:
-                status[again] = FAILED
-                for b in again:
-                    messages[b] = f"near-critically damped pair at s = {s[b]:.6g} could not be resolved"
-        for b in meet[kind == "failed"]:
-            status[b] = FAILED
-            messages[b] = f"could not follow the pair onto the real axis near s = {s[b].real:.6g} (t = {t[b]:.4g})"
-        real = np.nonzero(kind == "real")[0]
-        if not len(real):
-            continue
-        rows = np.stack([2 * real, 2 * real + 1], axis=1).ravel()
-        pr = np.repeat(p[meet[real]], 2)
-        rs, rq, rt = S[rows], Q[rows], Tm[rows]
-        # branches that already passed t = 1 between the meeting point and their start
-        past = rt >= 1.0
-        if past.any():
-            sf = np.repeat(s_f[real], 2)[past]
-            tf = np.repeat(t_f[real], 2)[past]
-            guess = sf + (rs[past].real - sf) * np.sqrt((1.0 - tf) / (rt[past] - tf))
-            rs[past] = guess
-            rt[past] = 1.0
-        rs, rq, rt, rstatus, rmsg, _ = _path(op, rs, rq, rt, pr, opt, real=True, allow_switch=False)
-        rs, rq, _, conv, _ = _newton(op, rs, rq, np.ones(len(rs)), pr, _normaliser(rq), opt.final_tol, 30)
-        for i, b in enumerate(meet[real]):
-            pair = (2 * i, 2 * i + 1)
-            if any(rstatus[j] != CONVERGED or not conv[j] or abs(rs[j].imag) > 0 for j in pair):
-                status[b] = FAILED
-                why = next((rmsg[j] for j in pair if rmsg[j]), "real root did not converge")
-                messages[b] = f"overdamped pair met at s = {s_f[real][i]:.6g}: {why}"
-                continue
-            roots = [rs[j].real for j in pair]
-            order = np.argsort(np.abs(roots))
-            real_roots[b] = (tuple(float(roots[j]) for j in order), tuple(rq[pair[j]] for j in order))
-            status[b] = OVERDAMPED
-            messages[b] = f"the pair met on the real axis at t = {t_f[real][i]:.4g}, s = {s_f[real][i]:.6g}"
-
-    done = np.nonzero(status == CONVERGED)[0]
-    if len(done):
-        s_p, q_p, _, _, _ = _newton(op, s[done], q[done], np.ones(len(done)), p[done], _normaliser(q[done]),
-                                    opt.final_tol, 4)
-        use = np.abs(s_p - s[done]) <= 1e-6 * np.abs(s[done])  # unless polishing went astray
-        s[done[use]], q[done[use]] = s_p[use], q_p[use]
+    s, q, start, lsq = _degenerate_starts(op, s, q, p, opt)
+    track = _Track.start(s, q, np.zeros(B))
+    if start is not None:
+        for b in np.nonzero(start[0])[0]:
+            track.recovery[b].append(DEGENERATE_START)
+    _follow(op, track, np.arange(B), p, opt, False, True, start, lsq)
+    real_roots = _resolve_meetings(op, track, p, opt, lsq)
+    _polish(op, track, p, opt, lsq)
     branches = []
     for b in range(B):
-        if status[b] == OVERDAMPED:
+        common = dict(steps=int(track.steps[b]), message=track.messages[b], recovery=tuple(track.recovery[b]))
+        if track.status[b] == OVERDAMPED:
             roots, vecs = real_roots[b]
-            branches.append(Branch(OVERDAMPED, complex(roots[0]), vecs[0], 1.0, int(steps[b]),
-                                   real_roots=roots, real_vectors=vecs, message=messages[b]))
+            branches.append(Branch(OVERDAMPED, complex(roots[0]), vecs[0], 1.0, real_roots=roots, real_vectors=vecs,
+                                   **common))
         else:
-            branches.append(Branch(str(status[b]), s[b], q[b], float(t[b]), int(steps[b]), message=messages[b]))
+            branches.append(Branch(str(track.status[b]), track.s[b], track.q[b], float(track.t[b]), **common))
     return branches
+
+
+def _polish(op, track, p, opt, lsq):
+    """Newton at ``t = 1`` to ``final_tol`` for the converged branches (kept unless it went astray)."""
+    done = np.nonzero(track.status == CONVERGED)[0]
+    if not len(done):
+        return
+    s, q = track.s[done], track.q[done]
+    s_p, q_p, _, _, _ = _newton(op, s, q, np.ones(len(done)), p[done], _normaliser(q), opt.final_tol, 4,
+                                lsq=lsq[done], rcond=opt.singular_rcond)
+    use = np.abs(s_p - s) <= 1e-6 * np.abs(s)
+    track.s[done[use]], track.q[done[use]] = s_p[use], q_p[use]
