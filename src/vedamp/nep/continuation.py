@@ -86,6 +86,11 @@ OVERDAMPED = "overdamped"
 BRANCH_CUT = "branch_cut"
 FAILED = "failed"
 
+#: Recovery route 3 halves a contour step at most this many times (a 16 times shorter step) before giving up.
+CONTOUR_HALVINGS = 4
+#: ... and its first step from ``t = 0`` is ``relative_initial_step`` times this.
+CONTOUR_FIRST_STEP = 1e-3
+
 #: Names of the recovery routes, as in :attr:`Branch.recovery`.
 RELATIVE_STEPS = "relative steps"
 RESUMED_COMPLEX = "resumed past a near-meeting"
@@ -158,8 +163,10 @@ class ContinuationOptions:
         Recovery route 3: radius of the disc searched, as a share of ``|s|``
         (0.05), and at most this share of the distance to the branch cut.
     contour_attempts : int
-        Recovery route 3: contour steps tried per branch (8) before it is
-        given up.
+        Recovery route 3: contour steps allowed per branch (30): each costs a
+        contour integral (tens of milliseconds), and steps double after each
+        success, so 30 cover ``t`` from 1e-4 to 1 even if Newton never
+        takes over.
     clear_mac : float
         Recovery route 3: the eigenvalue taken must have a MAC of at least
         ``clear_mac`` (0.9) with the branch and exceed every other candidate's
@@ -200,7 +207,7 @@ class ContinuationOptions:
     relative_min_step: float = 1e-10
     first_move: float = 0.05
     contour_radius: float = 0.05
-    contour_attempts: int = 8
+    contour_attempts: int = 30
     clear_mac: float = 0.9
     cluster_tol: float = 1e-8
     singular_rcond: float = 1e-12
@@ -343,6 +350,7 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=Non
     done = np.zeros(B, dtype=bool)
     bad = np.zeros(B, dtype=bool)
     iters = np.zeros(B, dtype=int)
+    settled = np.zeros(B, dtype=bool)
     for _ in range(max_iter):
         live = ~(done | bad)
         if not live.any():
@@ -365,18 +373,18 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=Non
         step_q = np.linalg.norm(x[:, :-1], axis=1) / np.maximum(np.linalg.norm(q[idx], axis=1), 1e-300)
         # Newton converges quadratically: after a correction of relative size
         # δ the error is of order δ², so δ ≤ √tol means an error of order tol
-        conv = (step <= np.sqrt(tol)) & (step_q <= np.sqrt(tol))
-        # in a cluster of nearly equal eigenvalues (all five creep roots
-        # −k/c of a frame at −60 °C agree to 13 digits) the eigenvector is
-        # ill-determined and its updates stay at the noise level: with the
-        # eigenvalue settled, a backward error of at most tol is convergence
-        settled = (step <= np.sqrt(tol)) & ~conv
-        if settled.any():
-            k = idx[settled]
-            conv[settled] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
+        settled[idx] = step <= np.sqrt(tol)
+        conv = settled[idx] & (step_q <= np.sqrt(tol))
         done[idx[conv]] = True
         blown = ~np.isfinite(s[idx]) | (np.abs(s[idx]) > 1e150) | ~np.isfinite(t[idx])
         bad[idx[blown]] = True
+    # in a cluster of nearly equal eigenvalues (all five creep roots −k/c of
+    # a frame at −60 °C agree to 13 digits) the eigenvector is ill-determined
+    # and its updates stay at the noise level: with the eigenvalue settled,
+    # a backward error of at most tol is convergence
+    k = np.nonzero(settled & ~done & ~bad)[0]
+    if len(k):
+        done[k] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
     return s, q, t, done & ~bad, iters
 
 
@@ -644,7 +652,11 @@ def _contour_step(op, s, q, t, p, opt, real, dt):
 def _contour_path(op, s, q, t, p, opt, real, allow_switch, lsq=None):
     """Recovery route 3: contour steps over the hard points, path following (relative steps) in between.
 
-    Same arguments and results as :func:`_path`.
+    From the last accepted point, a contour step to ``t + Δt`` (``Δt`` halved
+    up to :data:`CONTOUR_HALVINGS` times until the branch is clearly found in
+    the disc, doubled after each success); after each, path following resumes
+    and the next contour step starts where it stops.  Same arguments and
+    results as :func:`_path`.
     """
     B = len(s)
     s, q, t = s.copy(), q.copy(), np.array(t, dtype=float)
@@ -655,9 +667,10 @@ def _contour_path(op, s, q, t, p, opt, real, allow_switch, lsq=None):
         pb = p[b:b + 1]
         lb = None if lsq is None else lsq[b:b + 1]
         why = f"{opt.contour_attempts} contour steps did not get past the hard points"
+        dt = opt.relative_initial_step * max(t[b], CONTOUR_FIRST_STEP)
         for _ in range(opt.contour_attempts):
-            got, dt = "", opt.relative_initial_step * max(t[b], 1e-3)
-            for _ in range(4):  # halve the step until the branch is found in the disc
+            got = ""
+            for _ in range(CONTOUR_HALVINGS + 1):  # until the branch is found in the disc
                 dt = min(dt, 1.0 - t[b])
                 got = _contour_step(op, s[b], q[b], t[b], p[b], opt, real, dt)
                 if not isinstance(got, str):
@@ -666,8 +679,9 @@ def _contour_path(op, s, q, t, p, opt, real, allow_switch, lsq=None):
             if isinstance(got, str):
                 why = f"contour step at t = {t[b]:.4g}: {got}"
                 break
-            s[b], q[b], t[b] = got[0], got[1], t[b] + dt
+            s[b], q[b], t[b] = got[0], got[1], min(t[b] + dt, 1.0)
             steps[b] += 1
+            dt *= 2.0
             out = _path(op, s[b:b + 1], q[b:b + 1], t[b:b + 1], pb, opt, real, allow_switch, True, None, lb)
             s[b], q[b], t[b] = out[0][0], out[1][0], out[2][0]
             status[b], messages[b], steps[b] = out[3][0], out[4][0], steps[b] + out[5][0]
