@@ -373,15 +373,23 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=Non
         step_q = np.linalg.norm(x[:, :-1], axis=1) / np.maximum(np.linalg.norm(q[idx], axis=1), 1e-300)
         # Newton converges quadratically: after a correction of relative size
         # δ the error is of order δ², so δ ≤ √tol means an error of order tol
+        again = settled[idx] & (step <= np.sqrt(tol))
         settled[idx] = step <= np.sqrt(tol)
         conv = settled[idx] & (step_q <= np.sqrt(tol))
+        # in a cluster of nearly equal eigenvalues (all five creep roots −k/c
+        # of a frame at −60 °C agree to 13 digits) the eigenvector is
+        # ill-determined and its updates stay at the noise level, or wander:
+        # with the eigenvalue settled twice running (quadratic convergence
+        # would have settled the vector by then), a backward error of at most
+        # tol is convergence
+        stalled = again & ~conv
+        if stalled.any():
+            k = idx[stalled]
+            conv[stalled] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
         done[idx[conv]] = True
         blown = ~np.isfinite(s[idx]) | (np.abs(s[idx]) > 1e150) | ~np.isfinite(t[idx])
         bad[idx[blown]] = True
-    # in a cluster of nearly equal eigenvalues (all five creep roots −k/c of
-    # a frame at −60 °C agree to 13 digits) the eigenvector is ill-determined
-    # and its updates stay at the noise level: with the eigenvalue settled,
-    # a backward error of at most tol is convergence
+    # the same for an eigenvalue that settled only in the last iteration
     k = np.nonzero(settled & ~done & ~bad)[0]
     if len(k):
         done[k] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
@@ -666,7 +674,7 @@ def _contour_path(op, s, q, t, p, opt, real, allow_switch, lsq=None):
     for b in range(B):
         pb = p[b:b + 1]
         lb = None if lsq is None else lsq[b:b + 1]
-        why = f"{opt.contour_attempts} contour steps did not get past the hard points"
+        why = f"the contour steps allowed ({opt.contour_attempts}) did not get past the hard points"
         dt = opt.relative_initial_step * max(t[b], CONTOUR_FIRST_STEP)
         for _ in range(opt.contour_attempts):
             got = ""
