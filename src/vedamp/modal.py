@@ -1,7 +1,9 @@
 """Modal characteristics of a damped structure (eq. 10, 11).
 
 Mode ``i`` is the branch of the eigenproblem ``D(s) q = 0`` continued from the
-``i``-th undamped mode (ascending frequency).  For an eigenvalue
+``i``-th undamped mode (ascending frequency); the modes of a repeated undamped
+frequency start from the combinations of its eigenspace that the damping
+continues, least damped first (:mod:`vedamp.nep.continuation`).  For an eigenvalue
 ``s = μ + iη``::
 
     ω = |s|,      γ = −μ / |s|

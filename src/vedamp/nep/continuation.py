@@ -68,7 +68,9 @@ are ordered by decreasing ``Re μ`` (least damped first), then increasing
 ``Im μ``.  Branches whose ``μ`` coincide as well stay degenerate (typically by
 symmetry: the damping does not touch them); their Newton steps are
 minimum-norm least-squares solutions, for which the eigenspace's extra null
-directions do no harm.
+directions do no harm (dense work: for sparse operators up to
+:data:`LEAST_SQUARES_DENSE_LIMIT` unknowns).  ``Ψ`` comes from two steps of
+inverse iteration with ``T(λ + δ, 0)ᴴ`` (a sparse LU for sparse operators).
 """
 
 from __future__ import annotations
@@ -90,6 +92,9 @@ FAILED = "failed"
 CONTOUR_HALVINGS = 4
 #: ... and its first step from ``t = 0`` is ``relative_initial_step`` times this.
 CONTOUR_FIRST_STEP = 1e-3
+
+#: Degenerate branches of a sparse operator larger than this get no least-squares steps (they would be dense).
+LEAST_SQUARES_DENSE_LIMIT = 2000
 
 #: Names of the recovery routes, as in :attr:`Branch.recovery`.
 RELATIVE_STEPS = "relative steps"
@@ -267,7 +272,7 @@ def _dense_parts(op, s, t, p, q):
     """Dense ``T`` and the products ``T q``, ``∂T/∂s q``, ``∂T/∂t q`` at a batch of points.
 
     Sparse operators are densified point by point (used for degenerate
-    branches only).
+    branches only, up to :data:`LEAST_SQUARES_DENSE_LIMIT` unknowns).
     """
     if not op.sparse:
         return op.linearised(s, t, p, q)
@@ -965,7 +970,10 @@ def _degenerate_starts(op, s, q, p, opt):
     tangents = np.zeros((B, N + 1), dtype=complex)
     for idx in groups:
         lam = complex(np.mean(s[idx]))
-        mu, X = _first_order(op, lam, int(p[idx[0]]), q[idx].T)
+        try:
+            mu, X = _first_order(op, lam, int(p[idx[0]]), q[idx].T)
+        except (np.linalg.LinAlgError, RuntimeError):  # not semisimple: left as given (and likely to fail)
+            continue
         order = np.lexsort((mu.imag, -mu.real))
         mu, X = mu[order], X[:, order]
         V = (q[idx].T @ X).T
@@ -974,7 +982,8 @@ def _degenerate_starts(op, s, q, p, opt):
         given[idx] = True
         tangents[idx, -1] = mu
         same = np.abs(mu[:, None] - mu[None, :]) <= opt.cluster_tol * abs(lam)
-        lsq[idx] = same.sum(axis=1) > 1
+        # least squares densifies a sparse operator: only where that fits
+        lsq[idx] = (same.sum(axis=1) > 1) & (not op.sparse or op.size <= LEAST_SQUARES_DENSE_LIMIT)
     return s, q, (given, tangents), lsq
 
 
