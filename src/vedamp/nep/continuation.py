@@ -436,10 +436,13 @@ class _Track:
                    np.array([""] * B, dtype=object), [""] * B, np.zeros(B, dtype=int), [[] for _ in range(B)])
 
     def take(self, rows, s, q, t, status, messages, steps):
-        """Store the results of a path run on branches ``rows``."""
+        """Store the results of a path run on branches ``rows`` (ascending, distinct indices)."""
         self.s[rows], self.q[rows], self.t[rows] = s, q, t
         self.status[rows] = status
         self.steps[rows] += steps
+        if len(rows) == len(self.messages):  # then rows is every branch, in order
+            self.messages[:] = messages
+            return
         for i, b in enumerate(rows):
             self.messages[b] = messages[i]
 
@@ -891,18 +894,18 @@ def _real_pairs(op, track, owners, s_f, t_f, starts, real, p, opt, lsq):
 
 
 def _clusters(s, p, tol):
-    """Index arrays (two or more) of starting eigenvalues of one problem within ``tol`` relative."""
+    """Index arrays (two or more) of starting eigenvalues of one problem within ``tol`` relative.
+
+    Neighbours in the order of ``(p, |s|)`` closer than ``tol |s|`` are chained
+    into one cluster (vectorised: this runs on every batch).
+    """
     order = np.lexsort((np.abs(s), p))
-    groups, current = [], [order[0]] if len(order) else []
-    for i in order[1:]:
-        j = current[0]
-        if p[i] == p[j] and abs(s[i] - s[j]) <= tol * abs(s[j]):
-            current.append(i)
-        else:
-            groups.append(current)
-            current = [i]
-    groups.append(current)
-    return [np.array(g) for g in groups if len(g) > 1]
+    ss, pp = s[order], p[order]
+    close = (pp[1:] == pp[:-1]) & (np.abs(ss[1:] - ss[:-1]) <= tol * np.abs(ss[:-1]))
+    if not close.any():
+        return []
+    cuts = np.nonzero(~close)[0] + 1
+    return [g for g in np.split(order, cuts) if len(g) > 1]
 
 
 def _matrices_at_start(op, lam, p):
@@ -1023,18 +1026,18 @@ def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions
     if start is not None:
         for b in np.nonzero(start[0])[0]:
             track.recovery[b].append(DEGENERATE_START)
-    _follow(op, track, np.arange(B), p, opt, False, True, start, lsq)
+    _follow(op, track, np.arange(B), p, opt, False, True, start, lsq if lsq.any() else None)
     real_roots = _resolve_meetings(op, track, p, opt, lsq)
-    _polish(op, track, p, opt, lsq)
+    _polish(op, track, p, opt, lsq if lsq.any() else None)
     branches = []
     for b in range(B):
-        common = dict(steps=int(track.steps[b]), message=track.messages[b], recovery=tuple(track.recovery[b]))
         if track.status[b] == OVERDAMPED:
             roots, vecs = real_roots[b]
-            branches.append(Branch(OVERDAMPED, complex(roots[0]), vecs[0], 1.0, real_roots=roots, real_vectors=vecs,
-                                   **common))
+            branches.append(Branch(OVERDAMPED, complex(roots[0]), vecs[0], 1.0, int(track.steps[b]), roots, vecs,
+                                   track.messages[b], tuple(track.recovery[b])))
         else:
-            branches.append(Branch(str(track.status[b]), track.s[b], track.q[b], float(track.t[b]), **common))
+            branches.append(Branch(str(track.status[b]), track.s[b], track.q[b], float(track.t[b]),
+                                   int(track.steps[b]), (), (), track.messages[b], tuple(track.recovery[b])))
     return branches
 
 
@@ -1045,6 +1048,6 @@ def _polish(op, track, p, opt, lsq):
         return
     s, q = track.s[done], track.q[done]
     s_p, q_p, _, _, _ = _newton(op, s, q, np.ones(len(done)), p[done], _normaliser(q), opt.final_tol, 4,
-                                lsq=lsq[done], rcond=opt.singular_rcond)
+                                lsq=None if lsq is None else lsq[done], rcond=opt.singular_rcond)
     use = np.abs(s_p - s) <= 1e-6 * np.abs(s)
     track.s[done[use]], track.q[done[use]] = s_p[use], q_p[use]
