@@ -356,6 +356,7 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=Non
     bad = np.zeros(B, dtype=bool)
     iters = np.zeros(B, dtype=int)
     settled = np.zeros(B, dtype=bool)
+    root_tol = np.sqrt(tol)
     for _ in range(max_iter):
         live = ~(done | bad)
         if not live.any():
@@ -378,19 +379,21 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=Non
         step_q = np.linalg.norm(x[:, :-1], axis=1) / np.maximum(np.linalg.norm(q[idx], axis=1), 1e-300)
         # Newton converges quadratically: after a correction of relative size
         # δ the error is of order δ², so δ ≤ √tol means an error of order tol
-        again = settled[idx] & (step <= np.sqrt(tol))
-        settled[idx] = step <= np.sqrt(tol)
-        conv = settled[idx] & (step_q <= np.sqrt(tol))
+        ok_s = step <= root_tol
+        conv = ok_s & (step_q <= root_tol)
         # in a cluster of nearly equal eigenvalues (all five creep roots −k/c
         # of a frame at −60 °C agree to 13 digits) the eigenvector is
         # ill-determined and its updates stay at the noise level, or wander:
         # with the eigenvalue settled twice running (quadratic convergence
         # would have settled the vector by then), a backward error of at most
         # tol is convergence
-        stalled = again & ~conv
+        stalled = ok_s & ~conv
         if stalled.any():
-            k = idx[stalled]
-            conv[stalled] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
+            stalled &= settled[idx]
+            if stalled.any():
+                k = idx[stalled]
+                conv[stalled] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
+        settled[idx] = ok_s
         done[idx[conv]] = True
         blown = ~np.isfinite(s[idx]) | (np.abs(s[idx]) > 1e150) | ~np.isfinite(t[idx])
         bad[idx[blown]] = True
@@ -506,7 +509,7 @@ def _path(op, s, q, t, p, opt, real, allow_switch, relative=False, start=None, l
         if not active.any():
             break
         a = np.nonzero(active)[0]
-        base = np.maximum(t[a], unit[a]) if relative else unit[a]
+        base = np.maximum(t[a], unit[a]) if relative else 1.0
         dt = h[a] * base
         # the rest of the way if it is at most a little more than a step: no sliver of a last step
         rest = 1.0 - t[a]
@@ -533,18 +536,17 @@ def _path(op, s, q, t, p, opt, real, allow_switch, relative=False, start=None, l
         acc = a[ok]
         s[acc], q[acc], t[acc] = s_c[ok], q_c[ok], t_new[ok]
         tangent[acc] = tan_new[ok].real if real else tan_new[ok]
-        ok_tan[acc] = True
         c[acc] = _normaliser(q[acc])
         steps[acc] += 1
         grow = np.where(iters[ok] <= opt.fast_newton, opt.grow_fast,
                         np.where(iters[ok] <= opt.medium_newton, opt.grow_medium, opt.grow_slow))
-        h[acc] = np.minimum(dt[ok] / base[ok] * grow, h_max)
+        h[acc] = np.minimum(dt[ok] / (base[ok] if relative else 1.0) * grow, h_max)
         finished = acc[t[acc] >= 1.0 - 1e-15]
         t[finished] = 1.0
         status[finished] = CONVERGED
         active[finished] = False
         rej = a[~ok]
-        h[rej] = opt.shrink * dt[~ok] / base[~ok]
+        h[rej] = opt.shrink * dt[~ok] / (base[~ok] if relative else 1.0)
         near_axis = (np.abs(s[rej].imag) < opt.axis_ratio * np.abs(s[rej])) & (s[rej].real < 0)
         if op.real and not real and allow_switch:
             meet = rej[near_axis]
