@@ -194,7 +194,7 @@ def test_the_modal_reference_is_right():
 
 
 def test_paper_parameter_space_grid():
-    """Six models × b1 ∈ {1000, 10000} × T ∈ {−60, −45, −20, 3, 40} × α ∈ {1/2, 3/4, 1}: all solve and check."""
+    """Six models × b1 ∈ {1000, 10000} × T ∈ {−60, −45, −20, 3, 40} × α ∈ {1/2, 3/4, 1}: all solve, all check."""
     checked, total = run_grid(list(MODELS), [1000.0, 10000.0], ALPHAS, [-60.0, -45.0, -20.0, 3.0, 40.0])
     # all against the modal equations; all but the unresolved creep roots against the exact spectrum
     assert total > 0 and checked >= 0.75 * total
@@ -219,7 +219,7 @@ def test_paper_parameter_space_random_points(name, b1, T, alpha):
 
 
 def test_sweep_point_that_stopped_the_paper_sweep():
-    """KsB, b1 = 9538.46 kg, 3 °C: mode 5 passes close to the real axis by a real root (no meeting) and stays complex."""
+    """KsB, b1 = 9538.46 kg, 3 °C: mode 5 passes by a real root close to the real axis and stays complex."""
     b1 = 1000.0 + 9000.0 * 38 / 39  # the 39th of `--vary b1=1000:10000:40`
     res = solve_grid("KsB", b1, Fraction(1), [3.0])[0]
     check_point("KsB", b1, Fraction(1), 3.0, res)

@@ -26,51 +26,51 @@ either side and are continued in ``t`` to 1 like any other branch, in real
 arithmetic.  For fractional powers the negative real axis is the branch cut
 of ``s^α``; a branch that runs into it is reported as such.
 
-Recovery
---------
-A branch whose step collapses (Newton fails however short the step in ``t``)
-is not given up at once.  In this order:
+*Recovery.*  A branch whose step collapses (Newton fails however short the
+step in ``t``) is not given up at once — neither a complex branch nor the real
+branches of an overdamped pair.  In this order:
 
 1. **Smaller, relative steps.**  The branch is followed again from its last
    accepted point with steps measured relative to ``t`` — continuation in
    ``τ = log t``, i.e. the damping weight ``t = e^τ`` — down to
-   ``Δt/t = relative_min_step``; from ``t = 0`` the first step is scaled by the
-   speed ``|ds/dt| / |s|`` of the eigenvalue.  Heavily damped structures need
-   this: at −60 °C the WLF shift of Deltane 350 multiplies ``c0`` by about
-   5·10⁷, the pair meets the real axis at ``t ≈ 10⁻⁷`` and its real roots then
-   move over nine decades.  ``t ↦ e^τ`` is a monotone reparametrisation of the
-   same homotopy, so the path and its end — the branch's definition — do not
-   change.
+   ``Δt/t = relative_min_step``; from ``t = 0`` the first step is scaled by
+   the speed ``|ds/dt| / |s|`` of the eigenvalue.  Heavily damped structures
+   need this: at −60 °C the WLF shift of Deltane 350 multiplies ``c0`` by
+   about 5·10⁷, the pair meets the real axis at ``t ≈ 10⁻⁷`` and its real
+   roots then move apart by seven and eight decades.  ``t ↦ e^τ`` is a
+   monotone reparametrisation of the same homotopy, so the path and its end —
+   the branch's definition — do not change.
 2. **Past a near-meeting.**  When a pair close to the real axis turns out not
-   to meet it (no minimum of ``t(s)`` there: it passes by a real eigenvalue, a
-   near-triple point), the complex path is resumed without switching.
+   to meet it (no minimum of ``t(s)`` there: it passes by a real eigenvalue,
+   a near-triple point), the complex path is resumed without switching.
 3. **A contour corrector.**  If Newton still cannot follow the branch, the
-   eigenvalues of ``T(·, t)`` inside a small disc around the prediction are
-   computed by Beyn's contour integral (:mod:`vedamp.nep.contour`) and the one
-   whose eigenvector continues the branch (largest MAC, which must be clear)
-   is taken; then path following resumes.  For fractional powers the disc must
-   stay off the branch cut.
+   eigenvalues of ``T(·, t + Δt)`` inside a small disc around the last
+   accepted eigenvalue are computed by Beyn's contour integral
+   (:mod:`vedamp.nep.contour`) and the one whose eigenvector continues the
+   branch (largest MAC, which must be clear) is taken; then path following
+   resumes.  For fractional powers the disc must stay off the branch cut.
 
 A branch that still fails ends with status ``"failed"`` and a message saying
 what was tried; :func:`vedamp.modes_at` turns it into a
-:class:`~vedamp.errors.ConvergenceError` naming the mode.
+:class:`~vedamp.errors.ConvergenceError` naming the mode.  The routes a
+branch took are in :attr:`Branch.recovery`.  Branches the plain path solves
+never enter them (the checks cost about 1–2 % of a batch).
 
-Degenerate starts
------------------
-Starting eigenvalues that coincide within one problem (a repeated undamped
-frequency, ``M = K = I`` say) have no unique eigenvectors and a singular
-bordered system at ``t = 0``.  For each such cluster with right and left
-eigenspace bases ``Φ``, ``Ψ``, the first-order perturbation ``s = λ + t μ``
-satisfies the ``m × m`` problem ``Ψᴴ T_t Φ x = −μ Ψᴴ T_s Φ x``: its
-eigenvectors pick the combinations ``Φ x`` the damping continues, its
-eigenvalues ``μ`` are the initial slopes ``ds/dt``.  The branches of a cluster
-are ordered by decreasing ``Re μ`` (least damped first), then increasing
-``Im μ``.  Branches whose ``μ`` coincide as well stay degenerate (typically by
-symmetry: the damping does not touch them); their Newton steps are
-minimum-norm least-squares solutions, for which the eigenspace's extra null
-directions do no harm (dense work: for sparse operators up to
-:data:`LEAST_SQUARES_DENSE_LIMIT` unknowns).  ``Ψ`` comes from two steps of
-inverse iteration with ``T(λ + δ, 0)ᴴ`` (a sparse LU for sparse operators).
+*Degenerate starts.*  Starting eigenvalues that coincide within one problem
+(a repeated undamped frequency, ``M = K = I`` say) have no unique
+eigenvectors and a singular bordered system at ``t = 0``.  For each such
+cluster with right and left eigenspace bases ``Φ``, ``Ψ``, the first-order
+perturbation ``s = λ + t μ`` satisfies the ``m × m`` problem
+``Ψᴴ T_t Φ x = −μ Ψᴴ T_s Φ x``: its eigenvectors pick the combinations
+``Φ x`` the damping continues, its eigenvalues ``μ`` are the initial slopes
+``ds/dt``.  The branches of a cluster are ordered by decreasing ``Re μ``
+(least damped first), then increasing ``Im μ``.  Branches whose ``μ``
+coincide as well stay degenerate (typically by symmetry: the damping does not
+touch them); their Newton steps are minimum-norm least-squares solutions, for
+which the eigenspace's extra null directions do no harm (dense work: for
+sparse operators up to :data:`LEAST_SQUARES_DENSE_LIMIT` unknowns).  ``Ψ``
+comes from two steps of inverse iteration with ``T(λ + δ, 0)ᴴ`` (a sparse LU
+for sparse operators).
 """
 
 from __future__ import annotations
@@ -911,7 +911,7 @@ def _clusters(s, p, tol):
 
 
 def _matrices_at_start(op, lam, p):
-    """``T``, ``∂T/∂s`` and ``∂T/∂t`` at ``(lam, t = 0)`` for problem ``p`` (dense arrays or sparse matrices)."""
+    """``T``, ``∂T/∂s`` and ``∂T/∂t`` at ``(lam, t = 0)`` for problem ``p`` (dense arrays or sparse)."""
     if not op.sparse:
         T, Ts, Tt = op.matrices(np.array([lam]), np.zeros(1), np.array([p]))
         return T[0], Ts[0], Tt[0]
@@ -943,7 +943,7 @@ def _left_eigenspace(T, Ts, lam, Phi, sparse):
 
 
 def _first_order(op, lam, p, Phi):
-    """Slopes ``μ = ds/dt`` at ``t = 0`` and combinations ``x`` of a cluster: ``Ψᴴ T_t Φ x = −μ Ψᴴ T_s Φ x``."""
+    """Slopes ``μ = ds/dt`` at ``t = 0`` and combinations ``x`` of a cluster, ``Ψᴴ T_t Φ x = −μ Ψᴴ T_s Φ x``."""
     T, Ts, Tt = _matrices_at_start(op, lam, p)
     Psi = _left_eigenspace(T, Ts, lam, Phi, op.sparse)
     A = np.conj(Psi).T @ (Tt @ Phi)
