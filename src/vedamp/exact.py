@@ -33,6 +33,7 @@ import numpy as np
 
 from .assembly import model_terms
 from .nep.linearization import polynomial_eigenvalues
+from .nep.vectors import mac
 from .structure import as_dense
 
 __all__ = ["ExactSpectrum", "exact_eigenvalues"]
@@ -240,11 +241,6 @@ class _Tracker:
         return [v + (v - p) * ratio for v, p in zip(self.values, self.previous)]
 
 
-def _mac(a, b) -> float:
-    den = float(np.vdot(a, a).real * np.vdot(b, b).real)
-    return float(abs(np.vdot(a, b)) ** 2 / den) if den > 0 else 0.0
-
-
 def _match(trackers, cands, V, real, ratio, opt):
     """Candidate indices for every tracker's values at the next step, or None when a match is unclear.
 
@@ -287,11 +283,11 @@ def _match(trackers, cands, V, real, ratio, opt):
     if unclear:
         ids = list(unclear)
         group = sorted({c for cs in unclear.values() for c in cs})
-        mac = np.array([[_mac(vecs[i], V[:, c]) if c in unclear[i] else -1.0 for c in group] for i in ids])
-        r, c = linear_sum_assignment(-mac)
+        similarity = np.array([[mac(vecs[i], V[:, c]) if c in unclear[i] else -1.0 for c in group] for i in ids])
+        r, c = linear_sum_assignment(-similarity)
         for a, b in zip(r, c):
-            others = [mac[a, x] for x in range(len(group)) if x != b and mac[a, x] >= 0]
-            if mac[a, b] < opt.min_mac or (others and mac[a, b] < max(others) + opt.mac_margin):
+            others = [similarity[a, x] for x in range(len(group)) if x != b and similarity[a, x] >= 0]
+            if similarity[a, b] < opt.min_mac or (others and similarity[a, b] < max(others) + opt.mac_margin):
                 return None
             taken[ids[a]] = group[b]
         if len(set(taken.values())) < len(taken):

@@ -80,6 +80,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .split import SplitOperator, Term
+from .vectors import mac, normaliser
 
 __all__ = ["ContinuationOptions", "Branch", "continuation"]
 
@@ -333,7 +334,7 @@ def _bordered(op, s, t, p, q, c, unknown, tangent, lsq, rcond):
     return x, y, ok
 
 
-def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=None, rcond=1e-12):
+def newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=None, rcond=1e-12):
     """Newton's method on ``T(s,t) q = 0, c^H q = 1`` for a batch.
 
     ``unknown`` is ``"s"`` (``t`` fixed: the eigenvalue problem) or ``"t"``
@@ -402,17 +403,6 @@ def _newton(op, s, q, t, p, c, tol, max_iter, unknown="s", tangent=None, lsq=Non
     if len(k):
         done[k] = op.relative_residual(s[k], q[k], p[k], t[k]) <= tol
     return s, q, t, done & ~bad, iters
-
-
-def _mac(a, b):
-    """Modal assurance criterion of row vectors (batched), in [0, 1]."""
-    num = np.abs(np.einsum("bi,bi->b", np.conj(a), b)) ** 2
-    den = np.einsum("bi,bi->b", np.conj(a), a).real * np.einsum("bi,bi->b", np.conj(b), b).real
-    return num / np.maximum(den, 1e-300)
-
-
-def _normaliser(q):
-    return q / np.einsum("bi,bi->b", np.conj(q), q)[:, None]
 
 
 # -- path following ----------------------------------------------------------------------------------------
@@ -488,7 +478,7 @@ def _path(op, s, q, t, p, opt, real, allow_switch, relative=False, start=None, l
     """
     B = len(s)
     s, q, t = s.copy(), q.copy(), np.array(t, dtype=float)
-    c = _normaliser(q)
+    c = normaliser(q)
     steps = np.zeros(B, dtype=int)
     status = np.array([""] * B, dtype=object)
     messages = [""] * B
@@ -519,12 +509,12 @@ def _path(op, s, q, t, p, opt, real, allow_switch, relative=False, start=None, l
         q_pred = qa + dt[:, None] * tangent[a, :-1]
         t_new = t[a] + dt
         tan_new = tangent[a].copy()
-        s_c, q_c, _, conv, iters = _newton(op, s_pred, q_pred, t_new, p[a], c[a], opt.path_tol, opt.max_newton,
+        s_c, q_c, _, conv, iters = newton(op, s_pred, q_pred, t_new, p[a], c[a], opt.path_tol, opt.max_newton,
                                            tangent=tan_new, lsq=None if lsq is None else lsq[a],
                                            rcond=opt.singular_rcond)
         ok = conv & ok_tan[a]
         ok &= np.abs(s_c - s_pred) <= opt.corrector_slack * np.abs(s[a]) + opt.prediction_factor * np.abs(s_pred - s[a])
-        ok &= _mac(q_c, qa) >= opt.min_mac
+        ok &= mac(q_c, qa) >= opt.min_mac
         if real:
             s_c = s_c.real.astype(complex)
             q_c = q_c.real.astype(complex)
@@ -536,7 +526,7 @@ def _path(op, s, q, t, p, opt, real, allow_switch, relative=False, start=None, l
         acc = a[ok]
         s[acc], q[acc], t[acc] = s_c[ok], q_c[ok], t_new[ok]
         tangent[acc] = tan_new[ok].real if real else tan_new[ok]
-        c[acc] = _normaliser(q[acc])
+        c[acc] = normaliser(q[acc])
         steps[acc] += 1
         grow = np.where(iters[ok] <= opt.fast_newton, opt.grow_fast,
                         np.where(iters[ok] <= opt.medium_newton, opt.grow_medium, opt.grow_slow))
@@ -657,10 +647,10 @@ def _contour_step(op, s, q, t, p, opt, real, dt):
         lam, vecs = lam[keep], vecs[keep]
     if not len(lam):
         return f"no eigenvalue within {radius:.3g} of s = {s:.6g}"
-    mac = _mac(vecs, np.broadcast_to(q, vecs.shape))
-    order = np.argsort(mac)[::-1]
-    best = mac[order[0]]
-    second = mac[order[1]] if len(lam) > 1 else 0.0
+    similarity = mac(vecs, np.broadcast_to(q, vecs.shape))
+    order = np.argsort(similarity)[::-1]
+    best = similarity[order[0]]
+    second = similarity[order[1]] if len(lam) > 1 else 0.0
     if best < opt.clear_mac or second > best - 0.1:
         return f"no clear continuation among {len(lam)} eigenvalues near s = {s:.6g} (MAC {best:.3f}, {second:.3f})"
     v = vecs[order[0]] / np.vdot(q, vecs[order[0]]) * np.vdot(q, q)  # in phase with q
@@ -740,9 +730,10 @@ def _meet(op, s_b, q_b, t_b, p, opt, lsq=None):
     """
     K = len(s_b)
     q_r = _realify(q_b)
-    c = _normaliser(q_r)
-    newton = lambda S, Q, T, P, C, L, tol: _newton(op, S, Q, T, P, C, tol, 15, unknown="t", lsq=L,
-                                                   rcond=opt.singular_rcond)
+    c = normaliser(q_r)
+    def newton_t(S, Q, T, P, C, L, tol):  # Newton's method on (q, t) at fixed real s
+        return newton(op, S, Q, T, P, C, tol, 15, unknown="t", lsq=L, rcond=opt.singular_rcond)
+
     lsq = np.zeros(K, dtype=bool) if lsq is None else lsq
     # sample t(s) on a scale where its curvature stands out of Newton's noise
     w = np.maximum(np.abs(s_b.imag), 1e-3 * np.abs(s_b))
@@ -758,7 +749,7 @@ def _meet(op, s_b, q_b, t_b, p, opt, lsq=None):
         if not len(live):
             break
         S = (s0[live, None] + offsets[None, :] * w[live, None]).ravel().astype(complex)
-        _, qq, tt, conv, _ = newton(S, rep(q_mid[live]), rep(t_mid[live]), rep(p[live]), rep(c[live]),
+        _, qq, tt, conv, _ = newton_t(S, rep(q_mid[live]), rep(t_mid[live]), rep(p[live]), rep(c[live]),
                                     rep(lsq[live]), 1e-12)
         tt = tt.reshape(-1, 3)
         qq = qq.reshape(len(live), 3, -1)
@@ -782,9 +773,9 @@ def _meet(op, s_b, q_b, t_b, p, opt, lsq=None):
         t_mid[j] = tt[down, side]
         w[j] *= 1.5
     kind[(refined < 2) & (kind == "real")] = "failed"
-    _, q_f, t_f, conv, _ = newton(s0.astype(complex), q_mid, t_mid, p, c, lsq, 1e-13)
+    _, q_f, t_f, conv, _ = newton_t(s0.astype(complex), q_mid, t_mid, p, c, lsq, 1e-13)
     kind[~conv] = "failed"
-    kind[(_mac(q_f, q_b) < 0.8) & (kind == "real")] = "failed"
+    kind[(mac(q_f, q_b) < 0.8) & (kind == "real")] = "failed"
     kind[(t_f >= 1.0) & (kind == "real")] = "complex"
     # leave the meeting point far enough that t(s) is no longer flat: with
     # t ≈ t_f + κ (s − s_f)², aim half-way from t_f to 1
@@ -801,11 +792,11 @@ def _meet(op, s_b, q_b, t_b, p, opt, lsq=None):
             break
         rows = np.stack([2 * todo, 2 * todo + 1], axis=1).ravel()
         S[rows] = np.stack([s0[todo] + delta[todo], s0[todo] - delta[todo]], axis=1).ravel()
-        _, q2, t2, conv2, _ = newton(S[rows], rep(q_f[todo]), rep(t_f[todo]), rep(p[todo]), rep(c[todo]),
+        _, q2, t2, conv2, _ = newton_t(S[rows], rep(q_f[todo]), rep(t_f[todo]), rep(p[todo]), rep(c[todo]),
                                      rep(lsq[todo]), 1e-12)
         # both starts must lie on this pair's real branch: t above the
         # meeting value and an eigenvector like the one at the meeting point
-        good = conv2 & (t2 > rep(t_f[todo]) * (1.0 - 1e-12)) & (_mac(q2, rep(q_f[todo])) >= 0.5)
+        good = conv2 & (t2 > rep(t_f[todo]) * (1.0 - 1e-12)) & (mac(q2, rep(q_f[todo])) >= 0.5)
         good = good.reshape(-1, 2).all(axis=1)
         Q[rows], Tm[rows] = q2.real.astype(complex), t2
         todo = todo[~good]
@@ -871,7 +862,7 @@ def _real_pairs(op, track, owners, s_f, t_f, starts, real, p, opt, lsq):
         rt[past] = 1.0
     sub = _Track.start(rs, rq, rt)
     _follow(op, sub, np.arange(len(rs)), pr, opt, True, False, lsq=lr)
-    rs, rq, _, conv, _ = _newton(op, sub.s, sub.q, np.ones(len(rs)), pr, _normaliser(sub.q), opt.final_tol, 30,
+    rs, rq, _, conv, _ = newton(op, sub.s, sub.q, np.ones(len(rs)), pr, normaliser(sub.q), opt.final_tol, 30,
                                  lsq=lr, rcond=opt.singular_rcond)
     out = {}
     for i, b in enumerate(owners):
@@ -1049,7 +1040,7 @@ def _polish(op, track, p, opt, lsq):
     if not len(done):
         return
     s, q = track.s[done], track.q[done]
-    s_p, q_p, _, _, _ = _newton(op, s, q, np.ones(len(done)), p[done], _normaliser(q), opt.final_tol, 4,
+    s_p, q_p, _, _, _ = newton(op, s, q, np.ones(len(done)), p[done], normaliser(q), opt.final_tol, 4,
                                 lsq=None if lsq is None else lsq[done], rcond=opt.singular_rcond)
     use = np.abs(s_p - s) <= 1e-6 * np.abs(s)
     track.s[done[use]], track.q[done[use]] = s_p[use], q_p[use]

@@ -64,7 +64,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConvergenceError, InputError
-from .continuation import _mac, _newton, _normaliser
+from .continuation import newton
+from .vectors import mac, normaliser
 from .split import SplitOperator
 
 __all__ = [
@@ -977,7 +978,7 @@ def _refine(op, lam, vecs, p, opt, scale):
     keep their contour values (whose residuals then decide).
     """
     k = len(lam)
-    s, q, _, conv, _ = _newton(op, lam.astype(complex), vecs, np.ones(k), np.full(k, p), _normaliser(vecs),
+    s, q, _, conv, _ = newton(op, lam.astype(complex), vecs, np.ones(k), np.full(k, p), normaliser(vecs),
                                opt.newton_tol, opt.max_newton)
     conv &= np.isfinite(s) & np.all(np.isfinite(q), axis=1)
     q = np.where(conv[:, None], q, vecs)
@@ -999,7 +1000,7 @@ def _refine(op, lam, vecs, p, opt, scale):
 def _same(s1, q1, s2, q2, scale) -> bool:
     """Two eigenpairs are one: equal eigenvalues (to 1e-10) and parallel eigenvectors (MAC > 0.999)."""
     return (abs(s1 - s2) <= 1e-10 * max(abs(s1), 1e-6 * scale)
-            and _mac(q1[None, :], q2[None, :])[0] > 0.999)
+            and mac(q1[None, :], q2[None, :])[0] > 0.999)
 
 
 def _distinct(s, q, order, scale):

@@ -9,6 +9,7 @@ import numpy as np
 from ..assembly import model_terms
 from ..errors import ConvergenceError
 from ..nep.contour import ContourResult
+from ..nep.vectors import mac
 from .results import DAMPER, OVERDAMPED_KIND, STRUCTURAL, Eigenvalue
 
 __all__ = ["classify"]
@@ -26,11 +27,6 @@ def _structural_targets(modal, n):
         else:
             out.append((m.number, complex(m.eigenvalue), m.vector, ()))
     return out, notes
-
-
-def _mac1(a, b) -> float:
-    den = np.vdot(a, a).real * np.vdot(b, b).real
-    return float(abs(np.vdot(a, b)) ** 2 / den) if den > 0 else 0.0
 
 
 def _match_structural(values, vectors, targets, region, n, scale):
@@ -56,7 +52,7 @@ def _match_structural(values, vectors, targets, region, n, scale):
                 raise ConvergenceError(f"mode {number} at s = {s:.8g} (continuation) is missing from the contour "
                                        f"eigenvalues (nearest {near}); the classification is not reliable")
             continue
-        j = max(cands, key=lambda j: (_mac1(vectors[j][:n], shape), -dist[j]))
+        j = max(cands, key=lambda j: (mac(vectors[j][:n], shape), -dist[j]))
         taken.add(j)
         result[i] = j
     return result

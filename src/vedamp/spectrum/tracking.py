@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..nep.vectors import mac_matrix
 from .results import DAMPER
 from .solve import spectra_at, spectrum
 
@@ -89,12 +90,6 @@ class SpectrumSweep:
         return tuple(t for t in self.tracks if t.origin == origin)
 
 
-def _mac_matrix(A, B):
-    num = np.abs(A.conj() @ B.T) ** 2
-    den = np.outer(np.einsum("ij,ij->i", A.conj(), A).real, np.einsum("ij,ij->i", B.conj(), B).real)
-    return num / np.maximum(den, 1e-300)
-
-
 def _assign(cost):
     """Minimum-cost one-to-one assignment (rows to columns) of a small cost matrix."""
     from scipy.optimize import linear_sum_assignment
@@ -140,7 +135,7 @@ def link_spectra(spectra, origins=(DAMPER,), min_mac: float = 0.5) -> tuple:
         if k > 0 and prev and idx:
             A = np.array([spectra[k - 1].eigenvalues[i].vector for i in prev])
             B = np.array([sp.eigenvalues[i].vector for i in idx])
-            mac = _mac_matrix(A, B)
+            mac = mac_matrix(A, B)
             sa = np.array([spectra[k - 1].eigenvalues[i].value for i in prev])
             sb = np.array([sp.eigenvalues[i].value for i in idx])
             dist = np.abs(sa[:, None] - sb[None, :]) / sp.region.radius
