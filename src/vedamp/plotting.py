@@ -111,6 +111,15 @@ def plot_sweep(result, path=None, x=None, quantities=("omega_1", "sum_of_drifts"
             ax.legend(fontsize="small")
     for ax in list(axes.flat)[len(quantities):]:
         ax.set_visible(False)
+    return _finished(fig, title, path)
+
+
+def _temperature_title(temperature) -> str:
+    return "reference temperature" if temperature is None else f"T = {temperature:g} °C"
+
+
+def _finished(fig, title, path):
+    """Title, layout and (if ``path``) the files of a figure; returns it."""
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -187,15 +196,10 @@ def plot_mode_shapes(results, path=None, modes=None, title=None):
             ax.axhline(0.0, color="0.6", lw=0.8)
             ax.set_xlabel("degree of freedom")
             ax.set_ylabel("mode shape, real part (dotted: imaginary) [–]")
-        temp = "reference temperature" if res.temperature is None else f"T = {res.temperature:g} °C"
-        ax.set_title(temp)
+        ax.set_title(_temperature_title(res.temperature))
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.12), frameon=False)
-    fig.suptitle(title or "Mode shapes of the damped structure (largest component 1)")
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finished(fig, title or "Mode shapes of the damped structure (largest component 1)", path)
 
 
 #: Most drift curves :func:`plot_frf` labels in its legend.
@@ -225,15 +229,10 @@ def plot_frf(responses, path=None, title=None):
             ax.set_yscale("log")
         ax.set_xlabel(r"excitation frequency $\omega$ [rad/s]")
         ax.set_ylabel(r"drift $|\Delta H_i(\omega)|$ [s²] (per unit ground acceleration)")
-        temp = "reference temperature" if frf.temperature is None else f"T = {frf.temperature:g} °C"
-        ax.set_title(temp)
+        ax.set_title(_temperature_title(frf.temperature))
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="x-small", ncol=2)
-    fig.suptitle(title or "Drift frequency response to harmonic ground acceleration")
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finished(fig, title or "Drift frequency response to harmonic ground acceleration", path)
 
 
 def plot_spectrum(spectrum, path=None, title=None):
@@ -255,11 +254,7 @@ def plot_spectrum(spectrum, path=None, title=None):
             label="region")
     ax.set_xlabel(r"Re $s$ [1/s]")
     ax.set_ylabel(r"Im $s$ [1/s]")
-    temp = "reference temperature" if spectrum.temperature is None else f"T = {spectrum.temperature:g} °C"
-    ax.set_title(title or f"Eigenvalues in the region ({temp})")
+    ax.set_title(title or f"Eigenvalues in the region ({_temperature_title(spectrum.temperature)})")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finished(fig, None, path)
