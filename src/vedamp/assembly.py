@@ -49,6 +49,7 @@ __all__ = [
     "outer",
     "transfer_function",
     "reduced_operator",
+    "point_operator",
     "dynamic_stiffness",
     "dynamic_stiffness_sparse",
     "operator",
@@ -263,8 +264,20 @@ def reduced_operator(model, temperatures=None) -> SplitOperator:
     return SplitOperator(terms, n_problems=shifts.shape[1], real=real)
 
 
-def _per_point(model, s, temperature):
-    """``(operator, problem index per point)`` for points ``s`` at one temperature or one each."""
+def point_operator(model, s, temperature):
+    """:func:`reduced_operator` for points ``s`` at one temperature or one each, and each point's problem index.
+
+    Parameters
+    ----------
+    model : Model
+    s : array_like of complex, shape (W,)
+    temperature : float, array_like of shape (W,), or None
+        °C (None: every material at its reference temperature).
+
+    Returns
+    -------
+    (SplitOperator, ndarray of int)
+    """
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     if temperature is None:
         return reduced_operator(model, None), np.zeros(len(s), dtype=int)
@@ -293,7 +306,7 @@ def dynamic_stiffness(model, s, temperature=None) -> np.ndarray:
         N/m.
     """
     s = np.atleast_1d(np.asarray(s, dtype=complex))
-    op, p = _per_point(model, s, model.resolve_temperature(temperature))
+    op, p = point_operator(model, s, model.resolve_temperature(temperature))
     if op.sparse:
         f, _ = op.coefficients(s, p)
         return np.array([op.sparse_matrix(f[b]).toarray() for b in range(len(s))])
@@ -312,7 +325,7 @@ def dynamic_stiffness_sparse(model, s: complex, temperature=None):
     temperature : float, optional
         °C; the model's default if omitted.
     """
-    op, p = _per_point(model, [complex(s)], model.resolve_temperature(temperature))
+    op, p = point_operator(model, [complex(s)], model.resolve_temperature(temperature))
     op = op.with_storage(sparse=True)
     f, _ = op.coefficients(np.array([complex(s)]), p)
     return op.sparse_matrix(f[0])
@@ -445,7 +458,7 @@ def reduced_residuals(model, s, Q, temperature) -> np.ndarray:
     """
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     d = residual_scaling(model)
-    op, p = _per_point(model, s, temperature)
+    op, p = point_operator(model, s, temperature)
     return op.scaled(d).relative_residual(s, np.asarray(Q) / d[None, :], p)
 
 

@@ -18,7 +18,6 @@ Library errors name model fields and arguments (``temperature``,
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 
@@ -109,21 +108,10 @@ def _plot_targets(path, model_path):
     return check_plot_path(path, "--plot", protect=(model_path,))
 
 
-def _strict_json(value):
-    """``value`` with every non-finite float as None: JSON that ``json.loads`` reads strictly."""
-    import math
-
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _strict_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_strict_json(v) for v in value]
-    return value
-
-
 def _echo_json(obj):
-    click.echo(json.dumps(_strict_json(obj), indent=2, allow_nan=False))
+    from .results import strict_json
+
+    click.echo(strict_json(obj, indent=2))
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},

@@ -17,7 +17,6 @@ its eigenvalue and, continuing eq. 11 through the meeting point (where
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 
@@ -28,7 +27,7 @@ from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, Continu
 from . import limits
 from .assembly import reduced_residuals
 from .response import sum_of_drifts_at
-from .results import Result
+from .results import Result, strict_json
 
 __all__ = ["Mode", "ModalResult", "modes", "modes_at", "continuation_modes", "modal_results", "mode_count"]
 
@@ -163,17 +162,32 @@ class ModalResult(Result):
 
     shapes = vectors
 
+    @property
+    def notes(self) -> list[str]:
+        """Remarks on the result: why the sum of drifts is infinite, if it is."""
+        if math.isfinite(self.sum_of_drifts):
+            return []
+        return [f"sum_of_drifts: D(i omega_1) is singular at omega_1 = {self.modes[0].omega:.6g} rad/s: mode 1 is "
+                "undamped, so the drift response to harmonic ground acceleration at its frequency is unbounded"]
+
     def to_dict(self) -> dict:
-        """JSON-ready dictionary (the output of ``vedamp modes --format json``)."""
-        return {
+        """JSON-ready dictionary (the output of ``vedamp modes --format json``).
+
+        An infinite ``sum_of_drifts`` (an undamped first mode) is None and the
+        dictionary then has ``"notes"`` saying why.
+        """
+        out = {
             "temperature": self.temperature,
             "modes": [m.to_dict() for m in self.modes],
-            "sum_of_drifts": float(self.sum_of_drifts),
+            "sum_of_drifts": float(self.sum_of_drifts) if math.isfinite(self.sum_of_drifts) else None,
         }
+        if self.notes:
+            out["notes"] = self.notes
+        return out
 
     def to_json(self, **kwargs) -> str:
-        """The dictionary of :meth:`to_dict` as JSON text."""
-        return json.dumps(self.to_dict(), **kwargs)
+        """The dictionary of :meth:`to_dict` as strict JSON text (no NaN or Infinity)."""
+        return strict_json(self.to_dict(), **kwargs)
 
     # -- the Result interface
     def table_columns(self) -> list[str]:
@@ -221,6 +235,7 @@ class ModalResult(Result):
                          f"{res:>9}  {note}")
         lines.append(f"Sum of drifts S_m(omega_1) = {self.sum_of_drifts:.6g} s^2 "
                      f"(per unit ground acceleration, at omega_1 = {self.modes[0].omega:.6g} rad/s)")
+        lines.extend(f"Note: {note}" for note in self.notes)
         lines.extend(self._shape_lines())
         return "\n".join(lines)
 
@@ -267,7 +282,7 @@ def _mode(number, br, n, residual, omega0):
         s = complex(br.eigenvalue.real, 0.0)
         return Mode(number, s, q, abs(s), 1.0, True, None, (), br.message, omega0)
     s = complex(br.eigenvalue)
-    return Mode(number, s, q, abs(s), -s.real / abs(s), False, residual, (), "", omega0)
+    return Mode(number, s, q, abs(s), -s.real / abs(s) + 0.0, False, residual, (), "", omega0)  # + 0.0: no −0
 
 
 def mode_count(model, lowest: int | None = None) -> int:

@@ -22,7 +22,7 @@ from .errors import InputError
 from .results import Result
 from .structure import drifts_between, storey_pairs
 
-__all__ = ["FrequencyResponse", "frequency_response", "sum_of_drifts", "sum_of_drifts_at"]
+__all__ = ["FrequencyResponse", "frequency_response", "sum_of_drifts", "sum_of_drifts_at", "displacements"]
 
 
 @dataclass(frozen=True, repr=False)
@@ -115,19 +115,13 @@ def frequency_response(model, omega, temperature=None, influence=None) -> Freque
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     if not np.all(np.isfinite(w)) or np.any(w < 0):
         raise InputError("omega", "frequencies must be finite and not negative")
-    n = model.n
     r = _influence(model, influence)
-    pairs = model.structure.drift_pairs
     T = model.resolve_temperature(temperature)
-    if model.sparse:
-        return FrequencyResponse(w, _sparse_response(model, w, T, r), T, pairs)
-    D = model.dynamic_stiffness(1j * w, T)
-    rhs = -(model.structure.mass @ r)
-    try:
-        H = np.linalg.solve(D, np.broadcast_to(rhs.astype(complex), (len(w), n))[..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        raise InputError("omega", "D(iω) is singular at one of the frequencies (an undamped resonance)") from None
-    return FrequencyResponse(w, H, T, pairs)
+    H, singular = displacements(model, w, T, r)
+    if singular.any():
+        bad = w[np.argmax(singular)]
+        raise InputError("omega", f"D(iω) is singular at ω = {bad:g} rad/s (an undamped resonance)")
+    return FrequencyResponse(w, H, T, model.structure.drift_pairs)
 
 
 def _influence(model, influence):
@@ -163,29 +157,70 @@ def sum_of_drifts_at(model, omega, temperature=None, influence=None) -> np.ndarr
         Sum of drifts, s².
     """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    n = model.n
     r = _influence(model, influence)
-    T = model.resolve_temperature(temperature)
-    if model.sparse:
-        H = _sparse_response(model, w, T, r)
-    else:
-        D = model.dynamic_stiffness(1j * w, T)
-        rhs = np.broadcast_to(-(model.structure.mass @ r).astype(complex), (len(w), n))
-        H = np.linalg.solve(D, rhs[..., None])[..., 0]
-    return model.structure.drifts_of(H).sum(axis=1)
+    H, singular = displacements(model, w, model.resolve_temperature(temperature), r)
+    sm = model.structure.drifts_of(H).sum(axis=1)
+    return np.where(singular, np.inf, sm)
 
 
-def _sparse_response(model, omega, temperature, influence):
-    """``H(ω)`` of a sparse model, one sparse LU per frequency; shape (W, n)."""
-    import scipy.sparse.linalg as spla
+def displacements(model, omega, temperature, influence):
+    """``H(ω) = −D(iω)⁻¹ M r`` at each frequency, and where ``D(iω)`` is singular.
 
-    temps = np.broadcast_to(np.asarray(np.nan if temperature is None else temperature, dtype=float), omega.shape)
+    Dense models are solved in batches of at most
+    :data:`vedamp.limits.DENSE_BATCH_BYTES` of matrices; sparse ones with one
+    sparse LU per frequency on one assembled operator.
+
+    Parameters
+    ----------
+    model : Model
+    omega : ndarray, shape (W,)
+        rad/s.
+    temperature : float, array_like of shape (W,), or None
+        °C, one for all or one per frequency.
+    influence : ndarray, shape (n,)
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        ``H`` of shape (W, n) (s²; NaN where singular) and the singular
+        frequencies' mask, shape (W,).
+
+    Raises
+    ------
+    InputError
+        ``H`` itself would not fit in memory (field ``omega``).
+    """
+    from . import limits
+    from .assembly import point_operator
+    from .files import MEMORY_BUDGET_BYTES, human_bytes
+    from .nep.split import batched_solve
+
+    W, n = len(omega), model.n
+    need = 16 * W * n
+    if need > MEMORY_BUDGET_BYTES:
+        raise InputError("omega", f"{W} frequencies x {n} DOFs need {human_bytes(need)} for the response alone "
+                                  f"(at most {human_bytes(MEMORY_BUDGET_BYTES)}): ask for fewer frequencies")
+    s = 1j * np.asarray(omega, dtype=float)
+    op, p = point_operator(model, s, temperature)
     rhs = -(model.structure.mass @ influence).astype(complex)
-    H = np.zeros((len(omega), model.n), dtype=complex)
-    for i, (w, T) in enumerate(zip(omega, temps)):
-        D = model.dynamic_stiffness_sparse(1j * w, None if temperature is None else T)
-        try:
-            H[i] = spla.splu(D).solve(rhs)
-        except RuntimeError:
-            raise InputError("omega", f"D(iω) is singular at ω = {w:g} rad/s (an undamped resonance)") from None
-    return H
+    H = np.full((W, n), np.nan, dtype=complex)
+    singular = np.zeros(W, dtype=bool)
+    f, _ = op.coefficients(s, p)
+    if op.sparse:
+        import scipy.sparse.linalg as spla
+
+        for i in range(W):
+            try:
+                H[i] = spla.splu(op.sparse_matrix(f[i])).solve(rhs)
+            except RuntimeError:  # exactly singular
+                singular[i] = True
+        singular |= ~np.all(np.isfinite(H), axis=1)
+        return H, singular
+    size = max(1, limits.DENSE_BATCH_BYTES // (32 * n * n))
+    for lo in range(0, W, size):
+        hi = min(W, lo + size)
+        T, _, _ = op.matrices(s[lo:hi], np.ones(hi - lo), p[lo:hi], "T")
+        x, ok = batched_solve(T, np.broadcast_to(rhs, (hi - lo, n)).copy())
+        H[lo:hi] = np.where(ok[:, None], x, np.nan)
+        singular[lo:hi] = ~ok
+    return H, singular

@@ -28,7 +28,8 @@ import numpy as np
 
 from .errors import InputError, VedampError
 
-__all__ = ["Result", "MissingDependency", "require", "csv_text", "read_csv", "format_cell"]
+__all__ = ["Result", "MissingDependency", "require", "csv_text", "read_csv", "format_cell", "json_ready",
+           "strict_json"]
 
 
 class MissingDependency(VedampError, ImportError):
@@ -55,6 +56,27 @@ def require(module: str, purpose: str):
         extra = EXTRAS.get(module.split(".")[0], module)
         raise MissingDependency(f"{purpose} needs {module}, which is not installed: "
                                 f"pip install \"vedamp[{extra}]\"") from None
+
+
+def json_ready(value):
+    """``value`` with every non-finite float replaced by None, so that it is strict JSON.
+
+    (``json.loads(text, parse_constant=...)`` then never meets NaN or Infinity.)
+    """
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    return value
+
+
+def strict_json(value, **kwargs) -> str:
+    """JSON text of ``value`` without NaN or Infinity (see :func:`json_ready`)."""
+    import json
+
+    return json.dumps(json_ready(value), allow_nan=False, **kwargs)
 
 
 def format_cell(value) -> str:

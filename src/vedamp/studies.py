@@ -34,6 +34,10 @@ from .results import Result, csv_text, read_csv
 
 __all__ = ["SweepResult", "sweep", "set_parameter", "result_columns", "parse_vary", "OK"]
 
+#: Most rows (grid points) a sweep may have: its table alone would take about 100 bytes a row, its
+#: solution about a millisecond a row.
+MAX_ROWS = 2_000_000
+
 #: The ``status`` of a row that was solved.
 OK = "ok"
 #: ``on_error`` choices of :func:`sweep`.
@@ -211,6 +215,12 @@ def _grid(model, temperatures, vary) -> _Grid:
         if values.ndim != 1 or not len(values) or not np.all(np.isfinite(values)):
             raise InputError(name, "values must be a non-empty list of finite numbers")
         axes.append(values)
+    rows = len(temps)
+    for values in axes:
+        rows *= len(values)
+    if rows > MAX_ROWS:
+        raise InputError("vary" if names else "temperature",
+                         f"the grid has {rows} points; a sweep computes at most {MAX_ROWS}")
     points = ([tuple(p) for p in np.array(np.meshgrid(*axes, indexing="ij")).reshape(len(axes), -1).T]
               if axes else [()])
     models = []

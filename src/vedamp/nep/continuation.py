@@ -1014,6 +1014,9 @@ def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions
     q = np.array(q0, dtype=complex).reshape(len(s), op.size)
     B = len(s)
     p = np.zeros(B, dtype=int) if p is None else np.asarray(p, dtype=int).ravel()
+    pieces = _batches(op, s, p, opt)
+    if len(pieces) > 1:
+        return [br for rows in pieces for br in continuation(op, s[rows], q[rows], p[rows], opt)]
     s, q, start, lsq = _degenerate_starts(op, s, q, p, opt)
     track = _Track.start(s, q, np.zeros(B))
     if start is not None:
@@ -1032,6 +1035,33 @@ def continuation(op: SplitOperator, s0, q0, p=None, options: ContinuationOptions
             branches.append(Branch(str(track.status[b]), track.s[b], track.q[b], float(track.t[b]),
                                    int(track.steps[b]), (), (), track.messages[b], tuple(track.recovery[b])))
     return branches
+
+
+def _batches(op, s, p, opt) -> list:
+    """Rows of a dense batch cut so that each piece's matrices fit :data:`vedamp.limits.DENSE_BATCH_BYTES`.
+
+    A batch of B branches of a dense operator of size N holds a few complex
+    (N+1)² matrices per branch (the bordered system, ``T`` and its
+    derivatives): 16 B (N+1)² bytes each.  Cuts fall between problems or
+    between distinct starting eigenvalues, never inside a cluster of equal
+    ones (whose branches start together).  Sparse operators loop over the
+    branches anyway: one piece.
+    """
+    from .. import limits
+
+    B = len(s)
+    per_branch = 4 * 16 * (op.size + 1) ** 2
+    size = max(1, limits.DENSE_BATCH_BYTES // per_branch)
+    if op.sparse or B <= size:
+        return [np.arange(B)]
+    same = np.abs(s[1:] - s[:-1]) <= opt.cluster_tol * np.abs(s[1:])
+    cuts = [i for i in range(1, B) if p[i] != p[i - 1] or not same[i - 1]]
+    pieces, first = [], 0
+    for cut in cuts + [B]:
+        if cut - first >= size or cut == B:
+            pieces.append(np.arange(first, cut))
+            first = cut
+    return [piece for piece in pieces if len(piece)]
 
 
 def _polish(op, track, p, opt, lsq):

@@ -20,6 +20,8 @@ REGION_GROWTH = 1.1
 REGION_MARGIN = 0.05
 #: Bottom edge of the default region for fractional orders, as a share of the bound.
 CUT_CLEARANCE = 1e-6
+#: Largest |edge| of a region a user may give, 1/s.
+MAX_EDGE = 1e15
 
 
 def _first_below(f, lo: float, target: float) -> float:
@@ -233,6 +235,9 @@ def parse_region(text: str, option: str = "--region") -> Rectangle:
         raise InputError(option, f"edges must be numbers, got {text!r}") from None
     if not all(math.isfinite(v) for v in (a, b, c, d)):
         raise InputError(option, "edges must be finite")
+    if max(abs(a), abs(b), abs(c), abs(d)) > MAX_EDGE:
+        raise InputError(option, f"edges beyond {MAX_EDGE:g} 1/s: no structure has eigenvalues that far out, and a "
+                                 "contour that long cannot be integrated")
     if not (a < b and c < d):
         raise InputError(option, f"needs RE0 < RE1 and IM0 < IM1, got {text!r}")
     return Rectangle(a, b, c, d)

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..nep.contour import Rectangle
-from ..results import Result
+from ..results import Result, strict_json
 
 __all__ = ["STRUCTURAL", "DAMPER", "OVERDAMPED_KIND", "Eigenvalue", "Spectrum"]
 
@@ -188,8 +187,8 @@ class Spectrum(Result):
         }
 
     def to_json(self, **kwargs) -> str:
-        """The dictionary of :meth:`to_dict` as JSON text."""
-        return json.dumps(self.to_dict(), **kwargs)
+        """The dictionary of :meth:`to_dict` as strict JSON text (no NaN or Infinity)."""
+        return strict_json(self.to_dict(), **kwargs)
 
     def table(self) -> str:
         """A table for people."""

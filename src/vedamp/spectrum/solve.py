@@ -17,7 +17,8 @@ from .classify import classify
 from .region import REGION_MARGIN, default_region
 from .results import Spectrum
 
-__all__ = ["spectrum", "spectra_at", "contour_spectra", "structural_reference", "classified", "search_region"]
+__all__ = ["spectrum", "spectra_at", "contour_spectra", "structural_reference", "classified", "search_region",
+           "empty_spectrum"]
 
 
 def _pole_correction(model, op_temps):
@@ -142,19 +143,52 @@ def structural_reference(model, temperatures, region, lowest):
     return temps, op_temps, modes_at(model, temps, lowest=lowest), partial
 
 
-def classified(model, mop, res, modal, region, temperature, real: bool, partial: bool) -> Spectrum:
+def classified(model, mop, res, modal, region, temperature, real: bool, partial: bool, note=None) -> Spectrum:
     """The :class:`Spectrum` of a solver's eigenpairs inside ``region``, classified, its count checked."""
     entries, below, notes = classify(model, mop, res, modal, region, temperature, real, partial)
     if len(entries) + below != res.argument.count:  # pragma: no cover - guarded by the solvers' own checks
         raise ConvergenceError(f"{len(entries)} + {below} eigenvalues found but the count is {res.argument.count}")
     return Spectrum(None if temperature is None else float(temperature), region, tuple(entries),
-                    res.argument.count, res.rank, below, tuple(notes))
+                    res.argument.count, res.rank, below, tuple(([note] if note else []) + notes))
+
+
+def empty_spectrum(temperature, region, note) -> Spectrum:
+    """A spectrum without eigenvalues (the region holds none), with the reason."""
+    return Spectrum(None if temperature is None else float(temperature), region, (), 0, 0, 0, (note,))
 
 
 def search_region(model, region, temperature, real: bool):
-    """The region a spectrum is searched in: the given one or the default, a real problem's moved below the axis."""
-    reg = region if region is not None else default_region(model, temperature, real)
-    return _below_axis(reg, real)
+    """The region a spectrum is searched in, and a note on it (or None).
+
+    The given region or the default one; a real problem's moved below the
+    axis (see :func:`spectrum`).  A given region that reaches beyond the
+    default one, which holds every eigenvalue, is cut down to their common
+    part (the same eigenvalues, a contour the quadrature can resolve) where
+    the default region is known (models up to
+    :data:`~vedamp.limits.ALL_MODES_LIMIT` DOFs).
+
+    Returns
+    -------
+    (Rectangle or None, str or None)
+        None when the given region and the default one do not meet: it holds
+        no eigenvalue.
+    """
+    if region is None:
+        return _below_axis(default_region(model, temperature, real), real), None
+    reg = _below_axis(region, real)
+    if model.n > limits.ALL_MODES_LIMIT or not isinstance(reg, Rectangle):
+        return reg, None
+    try:
+        full = default_region(model, temperature, real)
+    except InputError:  # no bound for this model: the region as given
+        return reg, None
+    edges = (max(reg.re0, full.re0), min(reg.re1, full.re1), max(reg.im0, full.im0), min(reg.im1, full.im1))
+    if edges == (reg.re0, reg.re1, reg.im0, reg.im1):
+        return reg, None
+    if not (edges[0] < edges[1] and edges[2] < edges[3]):
+        return None, "the region lies outside the default one, which holds every eigenvalue: none is in it"
+    return Rectangle(*edges), ("region: cut down to its part inside the default region (which holds every "
+                               "eigenvalue)")
 
 
 def contour_spectra(model, temperatures, region=None, options: ContourOptions | None = None,
@@ -166,11 +200,14 @@ def contour_spectra(model, temperatures, region=None, options: ContourOptions | 
     correction = _pole_correction(model, op_temps)
     out = []
     for p, T in enumerate(temps):
-        reg = search_region(model, region, T, split.real)
+        reg, note = search_region(model, region, T, split.real)
+        if reg is None:
+            out.append(empty_spectrum(T, region, note))
+            continue
         res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
         if unscale is not None:
             res = replace(res, vectors=res.vectors * unscale[None, :])
-        out.append(classified(model, mop, res, modal[p], reg, T, split.real, partial))
+        out.append(classified(model, mop, res, modal[p], reg, T, split.real, partial, note))
     return out
 
 
