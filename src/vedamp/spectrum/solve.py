@@ -176,6 +176,9 @@ def search_region(model, region, temperature, real: bool):
     if region is None:
         return _below_axis(default_region(model, temperature, real), real), None
     reg = _below_axis(region, real)
+    if not real and reg.crosses_cut():
+        raise InputError("region", "meets the branch cut of s^alpha on the negative real axis (or the branch "
+                                   "point s = 0): keep it in Im s > 0 for fractional orders")
     if model.n > limits.ALL_MODES_LIMIT or not isinstance(reg, Rectangle):
         return reg, None
     try:
