@@ -33,7 +33,7 @@ import numpy as np
 
 from .errors import InputError
 from .nep.split import SplitOperator, Term, monomial
-from .rheology import Network
+from .rheology import Network, check_network
 from .structure import Structure, as_dense, check_matrix, is_sparse, location_vector
 from .temperature import Material
 
@@ -64,6 +64,8 @@ class DamperGroup:
     _locations: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        if not isinstance(self.network, Network):
+            raise TypeError(f"a damper group's network must be a Network, got {self.network!r}")
         if len(self.placements) == 0:
             raise InputError("dampers", "a damper group needs at least one placement")
         object.__setattr__(self, "placements", tuple(tuple(int(d) for d in pl) for pl in self.placements))
@@ -180,11 +182,13 @@ class Model:
         object.__setattr__(self, "dampers", tuple(self.dampers))
         object.__setattr__(self, "layers", tuple(self.layers))
         for g, group in enumerate(self.dampers):
+            check_network(group.network, f"dampers[{g + 1}].network")
             for pl in group.placements:
                 location_vector(self.n, pl, field=f"dampers[{g + 1}].between")
         for l, layer in enumerate(self.layers):
             if not isinstance(layer, Layer):
                 raise TypeError(f"layers[{l + 1}] must be a Layer, got {layer!r}")
+            check_network(layer.network, f"layers[{l + 1}].network")
             shape = layer.matrix.shape
             if shape != (self.n, self.n):
                 raise InputError(f"layers[{l + 1}].matrix",

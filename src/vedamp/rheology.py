@@ -21,6 +21,36 @@ axis), so series networks, whose ``B`` has poles, can be treated without
 evaluating at a pole: a solver may use ``N`` and ``D`` separately (an internal
 degree of freedom of the damper).  A parallel network of elements has ``D = 1``.
 
+**Scaled form.**  ``N`` and ``D`` are defined only up to a common constant
+factor, and multiplied out naively they overflow: sixty ``spring(1e6)`` in
+series have ``N = 1e360``, ``D = 60·1e354`` for ``B = 16.7 kN/m``.  Every
+network therefore keeps ``N`` and ``D`` divided by a constant of its own, a
+power of two chosen when it is built (independent of ``s`` and of the shift, so
+``dN/ds`` and ``dD/ds`` stay the exact derivatives, and exact: scaling by a
+power of two rounds nothing, so ``N/D`` is the same number the unscaled
+product would give wherever that does not overflow).  The constants are set so
+that the largest coefficient of ``D`` (as a sum of powers of ``s``, see
+:meth:`Network.coefficients`) lies in ``[1, 2)`` — ``D`` is then of order one,
+and ``N`` of the order of ``B`` — and, in a series link, each member is first
+scaled so that its own ``N`` has its largest coefficient in ``[1, 2)``, so that
+the product of the members' numerators cannot overflow either.  Networks without
+poles keep ``D = 1`` exactly.  Only the powers of ``s`` themselves are not
+scaled: ``N`` and ``D`` of a chain of ``m`` rate elements (dashpots, springpots,
+inerters) in series grow like ``|s|^m``, which overflows only for ``|s|^m``
+beyond about 1e300.
+
+**Limits.**  Element parameters are at most :data:`MAX_VALUE` (1e150, SI
+units): the square of any such value and the product of any two stay inside
+double precision (about 1e±308), which the terms of ``D(s)``, their norms and
+the mass-normalised mode shapes need.  Nonzero values smaller than
+:data:`MIN_VALUE` (1e-150) and series links whose ``D`` vanishes identically
+(two or more members that transmit no force, ``B = 0/0``) are accepted by the
+constructors (a network is a value) but refused when a model is built
+(:func:`check_network`).  The fractional order is at least :data:`ALPHA_MIN`
+(machine epsilon, 2.2e-16): below it the springpot's loss factor
+``tan(απ/2)`` is at the level of rounding, so ``c s^α`` is the spring ``c``
+to double precision and its damping is not determined by the data.
+
 Temperature enters through a frequency shift of the viscoelastic elements
 (springpots and dashpots): ``B_ve(s; T) = B_ve(a_T s; T0)``, which for a
 springpot is ``c → a_T^α c`` (eq. 26).  Springs and inerters are not shifted.
@@ -41,9 +71,9 @@ from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
-from numpy.polynomial import polynomial as npoly
 
 from .errors import InputError
+from .structure import MAX_VALUE, MIN_VALUE, check_range
 
 __all__ = [
     "Network",
@@ -66,7 +96,14 @@ __all__ = [
     "NAMED_MODELS",
     "make_model",
     "parse_network",
+    "check_network",
+    "MAX_VALUE",
+    "MIN_VALUE",
+    "ALPHA_MIN",
 ]
+
+#: Smallest fractional order of a springpot: the double-precision machine epsilon, 2**-52.
+ALPHA_MIN = float(np.finfo(float).eps)
 
 
 class Parts(NamedTuple):
@@ -92,7 +129,63 @@ def _check_param(name: str, value: float, *, positive: bool = False) -> float:
         raise InputError(name, f"must be positive, got {value:g}")
     if value < 0:
         raise InputError(name, f"must not be negative, got {value:g}")
+    if value > MAX_VALUE:
+        check_range(name, value)
     return value
+
+
+def _check_small(name: str, value: float, *, positive: bool = False):
+    """Refuse a nonzero ``value`` below :data:`MIN_VALUE` (the lower half of the value rule)."""
+    if 0.0 < abs(value) < MIN_VALUE:
+        check_range(name, value, zero=not positive)
+
+
+def _check_alpha(value) -> float:
+    a = _check_param("alpha", value)
+    if not 0.0 < a <= 1.0:
+        raise InputError("alpha", f"must lie in (0, 1], got {a:g}")
+    if a < ALPHA_MIN:
+        raise InputError("alpha", f"must be at least {ALPHA_MIN:.3g} (machine epsilon), got {a:g}: below it the "
+                                  f"springpot's loss factor tan(alpha pi/2) is at the level of rounding, so c s^alpha "
+                                  f"is the spring c to double precision (write a spring)")
+    return a
+
+
+# -- scaled generalised polynomials ---------------------------------------------
+#
+# N(s) and D(s) of a network are sums  Σ_j a_j s^(e_j)  with exponents e_j ≥ 0 and coefficients a_j ≥ 0
+# (every element parameter is ≥ 0, so nothing cancels).  They are kept as {exponent: coefficient}
+# dictionaries, only to choose each network's scaling constants and for polynomial(q).
+
+
+def _key(e: float) -> float:
+    return round(float(e), 12)
+
+
+def _padd(a: dict, b: dict) -> dict:
+    out = dict(a)
+    for e, c in b.items():
+        out[e] = out.get(e, 0.0) + c
+    return out
+
+
+def _pmul(a: dict, b: dict) -> dict:
+    out: dict = {}
+    for e1, c1 in a.items():
+        for e2, c2 in b.items():
+            k = _key(e1 + e2)
+            out[k] = out.get(k, 0.0) + c1 * c2
+    return {e: c for e, c in out.items() if c != 0.0}
+
+
+def _pscale(a: dict, f: float) -> dict:
+    return {e: c * f for e, c in a.items()}
+
+
+def _pow2(x: float) -> float:
+    """The power of two ``p`` with ``x p`` in ``[1, 2)`` (for ``x > 0``), kept finite."""
+    e = math.frexp(x)[1]
+    return math.ldexp(1.0, max(-1000, min(1000, 1 - e)))
 
 
 class Network:
@@ -104,6 +197,11 @@ class Network:
     # -- evaluation -------------------------------------------------------
     def parts(self, s, shift=1.0) -> Parts:
         """Numerator ``N``, denominator ``D`` of ``B = N/D`` and their derivatives.
+
+        ``N`` and ``D`` are in the network's scaled form (see the module
+        notes): both divided by one constant power of two, so that the
+        largest coefficient of ``D`` lies in ``[1, 2)``; ``D = 1`` for a
+        network without poles.
 
         Parameters
         ----------
@@ -118,7 +216,35 @@ class Network:
         Parts
             ``N`` (N/m times the units of ``D``), ``D``, ``dN/ds``, ``dD/ds``.
         """
+        return self._parts(np.asarray(s, dtype=complex), shift, 1.0)
+
+    def _parts(self, s: np.ndarray, shift, f: float) -> Parts:
+        """:meth:`parts` with ``N`` and ``D`` multiplied by the constant ``f`` (``s`` complex already)."""
         raise NotImplementedError
+
+    def coefficients(self) -> tuple[dict, dict]:
+        """``N(s)`` and ``D(s)`` as ``{exponent: coefficient}`` at the reference temperature.
+
+        In the same scaled form as :meth:`parts` (the largest coefficient of
+        ``D`` in ``[1, 2)``), zero coefficients left out, exponents rounded
+        to 12 decimals.  An empty ``D`` means ``D ≡ 0`` (:attr:`degenerate`).
+
+        Returns
+        -------
+        (dict, dict)
+            Numerator (N/m times the units of ``D``) and denominator.
+        """
+        raise NotImplementedError
+
+    @property
+    def degenerate(self) -> bool:
+        """True when ``D ≡ 0``: ``B = N/D`` is 0/0 at every ``s``.
+
+        That happens exactly when a series link has two or more members that
+        transmit no force (``N ≡ 0``: zero springs, dashpots, springpots or
+        inerters), or contains such a link.
+        """
+        return not self.coefficients()[1]
 
     def numerator(self, s, shift=1.0):
         """``(N, dN/ds)`` only — all a pole-free network (``D = 1``) needs."""
@@ -196,6 +322,9 @@ class Network:
     def polynomial(self, q: int):
         """Coefficients of ``N`` and ``D`` as polynomials in ``z = s^(1/q)``.
 
+        In the scaled form of :meth:`coefficients` (so ``N(z)/D(z)`` is
+        ``B``, and ``D = [1]`` for a network without poles).
+
         Parameters
         ----------
         q : int
@@ -207,7 +336,8 @@ class Network:
         (ndarray, ndarray)
             Coefficients of ``N(z)`` and ``D(z)``, lowest power first.
         """
-        raise NotImplementedError
+        num, den = self.coefficients()
+        return _dense(num, q), _dense(den, q)
 
     def to_text(self) -> str:
         """The network in the text form :func:`parse_network` reads.
@@ -237,10 +367,12 @@ class Network:
         return Series(self, other)
 
 
-def _power_poly(coefficient: float, power: int):
-    c = np.zeros(power + 1)
-    c[power] = coefficient
-    return c
+def _dense(p: dict, q: int) -> np.ndarray:
+    """``{exponent: coefficient}`` as coefficients of powers of ``z = s^(1/q)``, lowest first."""
+    out = np.zeros(1 + max((_as_int_power(e, q) for e in p), default=0))
+    for e, c in p.items():
+        out[_as_int_power(e, q)] += c
+    return out
 
 
 def _as_int_power(alpha: float, q: int) -> int:
@@ -265,12 +397,10 @@ class Spring(Network):
     def __post_init__(self):
         object.__setattr__(self, "k", _check_param("k0", self.k))
 
-    def parts(self, s, shift=1.0):
-        s = np.asarray(s, dtype=complex)
-        n = np.broadcast_to(np.asarray(self.k, dtype=complex), np.broadcast_shapes(s.shape, np.shape(shift)))
-        one = np.ones_like(n)
-        zero = np.zeros_like(n)
-        return Parts(n.copy(), one, zero, zero.copy())
+    def _parts(self, s, shift, f):
+        shape = np.broadcast_shapes(s.shape, np.shape(shift))
+        zero = np.zeros(shape, dtype=complex)
+        return Parts(np.full(shape, f * self.k, dtype=complex), np.full(shape, f, dtype=complex), zero, zero.copy())
 
     def numerator(self, s, shift=1.0):
         shape = np.broadcast_shapes(np.shape(s), np.shape(shift))
@@ -289,8 +419,8 @@ class Spring(Network):
     def exponents(self):
         return {0.0}
 
-    def polynomial(self, q):
-        return np.array([self.k]), np.array([1.0])
+    def coefficients(self):
+        return ({0.0: self.k} if self.k else {}), {0.0: 1.0}
 
     def to_text(self):
         return f"spring({self.k!r})"
@@ -313,14 +443,20 @@ class Springpot(Network):
 
     def __post_init__(self):
         object.__setattr__(self, "c", _check_param("c0", self.c))
-        a = _check_param("alpha", self.alpha)
-        if not 0.0 < a <= 1.0:
-            raise InputError("alpha", f"must lie in (0, 1], got {a:g}")
-        object.__setattr__(self, "alpha", a)
+        object.__setattr__(self, "alpha", _check_alpha(self.alpha))
 
-    def parts(self, s, shift=1.0):
-        s = np.asarray(s, dtype=complex)
-        cs = self.c * np.power(np.asarray(shift, dtype=float), self.alpha)
+    @classmethod
+    def _unchecked(cls, c: float, alpha: float) -> "Springpot":
+        """A springpot whose ``c`` comes from a temperature shift: finite, but not held to :data:`MAX_VALUE`."""
+        if not math.isfinite(c):
+            raise InputError("temperature", f"the temperature shift makes a springpot's c·a_T^alpha overflow ({c})")
+        out = object.__new__(cls)
+        object.__setattr__(out, "c", float(c))
+        object.__setattr__(out, "alpha", alpha)
+        return out
+
+    def _parts(self, s, shift, f):
+        cs = (f * self.c) * np.power(np.asarray(shift, dtype=float), self.alpha)
         if self.alpha == 1.0:
             n = cs * s
             dn = cs * np.ones_like(s)
@@ -329,8 +465,7 @@ class Springpot(Network):
             n = cs * sa
             dn = self.alpha * n / s
         n, dn = np.broadcast_arrays(n, dn)
-        one = np.ones(n.shape, dtype=complex)
-        return Parts(np.array(n), one, np.array(dn), np.zeros_like(one))
+        return Parts(np.array(n), np.full(n.shape, f, dtype=complex), np.array(dn), np.zeros(n.shape, dtype=complex))
 
     def numerator(self, s, shift=1.0):
         s = np.asarray(s, dtype=complex)
@@ -342,7 +477,7 @@ class Springpot(Network):
         return n, self.alpha * n / s
 
     def shifted(self, shift):
-        return Springpot(self.c * float(shift) ** self.alpha, self.alpha)
+        return Springpot._unchecked(self.c * float(shift) ** self.alpha, self.alpha)
 
     def static_stiffness(self):
         return 0.0
@@ -354,8 +489,8 @@ class Springpot(Network):
     def exponents(self):
         return {self.alpha}
 
-    def polynomial(self, q):
-        return _power_poly(self.c, _as_int_power(self.alpha, q)), np.array([1.0])
+    def coefficients(self):
+        return ({_key(self.alpha): self.c} if self.c else {}), {0.0: 1.0}
 
     def to_text(self):
         if self.alpha == 1.0:
@@ -389,12 +524,11 @@ class Inerter(Network):
     def __post_init__(self):
         object.__setattr__(self, "b", _check_param("b1", self.b))
 
-    def parts(self, s, shift=1.0):
-        s = np.asarray(s, dtype=complex)
+    def _parts(self, s, shift, f):
         shape = np.broadcast_shapes(s.shape, np.shape(shift))
         s = np.broadcast_to(s, shape)
-        one = np.ones(shape, dtype=complex)
-        return Parts(self.b * s * s, one, 2.0 * self.b * s, np.zeros_like(one))
+        fb = f * self.b
+        return Parts(fb * s * s, np.full(shape, f, dtype=complex), 2.0 * fb * s, np.zeros(shape, dtype=complex))
 
     def numerator(self, s, shift=1.0):
         s = np.broadcast_to(np.asarray(s, dtype=complex), np.broadcast_shapes(np.shape(s), np.shape(shift)))
@@ -413,8 +547,8 @@ class Inerter(Network):
     def static_stiffness(self):
         return 0.0
 
-    def polynomial(self, q):
-        return _power_poly(self.b, 2 * q), np.array([1.0])
+    def coefficients(self):
+        return ({2.0: self.b} if self.b else {}), {0.0: 1.0}
 
     def to_text(self):
         return f"inerter({self.b!r})"
@@ -428,6 +562,8 @@ class _Composite(Network):
             if not isinstance(c, Network):
                 raise TypeError(f"{type(self).__name__} members must be networks, got {c!r}")
         self.children = tuple(children)
+        # scaled form: member i enters the combination multiplied by self._factors[i] (powers of two)
+        self._factors, self._num, self._den = self._scaling()
 
     def __eq__(self, other):
         return type(self) is type(other) and self.children == other.children
@@ -450,18 +586,31 @@ class _Composite(Network):
     def to_text(self):
         return f"{type(self).__name__.lower()}({', '.join(c.to_text() for c in self.children)})"
 
-    def parts(self, s, shift=1.0):
-        acc = self.children[0].parts(s, shift)
-        for child in self.children[1:]:
-            acc = self._combine(acc, child.parts(s, shift))
+    def coefficients(self):
+        return dict(self._num), dict(self._den)
+
+    def _parts(self, s, shift, f):
+        # N and D are multilinear in the members' (N_i, D_i): a constant on the first member scales both
+        kids, factors = self.children, self._factors
+        acc = kids[0]._parts(s, shift, f * factors[0])
+        for child, g in zip(kids[1:], factors[1:]):
+            acc = self._combine(acc, child._parts(s, shift, g))
         return acc
 
-    def polynomial(self, q):
-        num, den = self.children[0].polynomial(q)
-        for child in self.children[1:]:
-            n2, d2 = child.polynomial(q)
-            num, den = self._combine_poly(num, den, n2, d2)
-        return num, den
+    def _scaling(self):
+        """Member factors and the scaled ``(N, D)`` coefficients; the last factor applied fixes ``max D`` in [1, 2)."""
+        factors, num, den = [], None, None
+        for child in self.children:
+            n2, d2 = child.coefficients()
+            f = self._member_factor(n2)
+            n2, d2 = _pscale(n2, f), _pscale(d2, f)
+            factors.append(f)
+            num, den = (n2, d2) if num is None else self._combine_coefficients(num, den, n2, d2)
+        if den:
+            g = _pow2(max(den.values()))
+            factors[0] *= g
+            num, den = _pscale(num, g), _pscale(den, g)
+        return tuple(factors), num, den
 
 
 class Parallel(_Composite):
@@ -480,8 +629,12 @@ class Parallel(_Composite):
         )
 
     @staticmethod
-    def _combine_poly(n1, d1, n2, d2):
-        return npoly.polyadd(npoly.polymul(n1, d2), npoly.polymul(n2, d1)), npoly.polymul(d1, d2)
+    def _member_factor(num):
+        return 1.0  # the members' D are of order one already: their products cannot overflow
+
+    @staticmethod
+    def _combine_coefficients(n1, d1, n2, d2):
+        return _padd(_pmul(n1, d2), _pmul(n2, d1)), _pmul(d1, d2)
 
     @property
     def has_poles(self):
@@ -514,12 +667,83 @@ class Series(_Composite):
         )
 
     @staticmethod
-    def _combine_poly(n1, d1, n2, d2):
-        return npoly.polymul(n1, n2), npoly.polyadd(npoly.polymul(n1, d2), npoly.polymul(n2, d1))
+    def _member_factor(num):
+        # N = Π N_i: bring each member's N to order one first (a member with N ≡ 0 stays as it is)
+        return _pow2(max(num.values())) if num else 1.0
+
+    @staticmethod
+    def _combine_coefficients(n1, d1, n2, d2):
+        return _pmul(n1, n2), _padd(_pmul(n1, d2), _pmul(n2, d1))
 
     @property
     def has_poles(self):
         return True
+
+
+def _elements(network):
+    if isinstance(network, _Composite):
+        for child in network.children:
+            yield from _elements(child)
+    else:
+        yield network
+
+
+def _degenerate_link(network):
+    """The innermost series link of ``network`` whose ``D`` vanishes identically, or None."""
+    if not network.degenerate:
+        return None
+    for child in getattr(network, "children", ()):
+        inner = _degenerate_link(child)
+        if inner is not None:
+            return inner
+    return network
+
+
+def check_network(network: Network, field: str = "network") -> Network:
+    """Refuse a network no model can use; return it unchanged otherwise.
+
+    The checks the constructors leave out (a network is a value, and may be
+    built in steps):
+
+    - every nonzero element parameter is at least :data:`MIN_VALUE` (1e-150,
+      SI units), so that products of two stay normal doubles;
+    - ``D`` does not vanish identically (:attr:`Network.degenerate`): a series
+      link with two or more members that transmit no force has
+      ``B = N/D = 0/0`` at every ``s``.  (One such member is fine: ``B ≡ 0``.)
+
+    Called by :class:`~vedamp.model.Model` for every damper group and layer,
+    and by :func:`make_model`.
+
+    Parameters
+    ----------
+    network : Network
+    field : str
+        Field named in the error (``"dampers[1].network"``).
+
+    Raises
+    ------
+    InputError
+        Naming ``field``, the element or series link, and the limit.
+    """
+    if not isinstance(network, Network):
+        raise TypeError(f"{field} must be a Network, got {network!r}")
+    names = {Spring: "k", Springpot: "c", Inerter: "b"}
+    for element in _elements(network):
+        attr = names.get(type(element))
+        if attr is None:
+            continue
+        value = getattr(element, attr)
+        try:
+            check_range(attr, value)
+        except InputError as err:
+            raise InputError(field, f"{element.to_text()}: {err.field} {err.message}") from None
+    link = _degenerate_link(network)
+    if link is not None:
+        silent = [c.to_text() for c in link.children if not c.coefficients()[0]]
+        raise InputError(field, f"{link.to_text()} has no transfer function: {len(silent)} of its members "
+                                f"transmit no force ({', '.join(silent)}), so B = N/D is 0/0 at every s; "
+                                f"give them nonzero values or leave them out")
+    return network
 
 
 # -- the paper's six damper models -----------------------------------------
@@ -657,7 +881,9 @@ def make_model(name: str, **params: float) -> Network:
     Raises
     ------
     InputError
-        Unknown model, missing or unexpected parameter, bad value.
+        Unknown model, missing or unexpected parameter, bad value (outside
+        ``[MIN_VALUE, MAX_VALUE]`` unless 0), or values that leave ``B``
+        undefined (``c0 = b1 = 0`` in VsB, ``k0 = c0 = b1 = 0`` in KsB).
     """
     if name not in NAMED_MODELS:
         raise InputError("model", f"unknown model {name!r}; expected one of {', '.join(NAMED_MODELS)}")
@@ -670,7 +896,15 @@ def make_model(name: str, **params: float) -> Network:
     for key in wanted:
         if key not in params:
             raise InputError(key, f"is required by model {name}")
-    return _CONSTRUCTORS[name](**params)
+    network = _CONSTRUCTORS[name](**params)
+    for key in wanted:
+        if key != "alpha":
+            _check_small(key, float(params[key]), positive=key in ("tau",) or name == "FM")
+    if network.degenerate:
+        zeros = [key for key in wanted if key != "alpha" and float(params[key]) == 0.0]
+        raise InputError(zeros[-1], f"must not be 0 together with {', '.join(zeros[:-1])}: model {name} then has "
+                                    f"B = N/D = 0/0 at every s (a series link of members that transmit no force)")
+    return check_network(network, "model")
 
 
 # -- networks written as text ----------------------------------------------

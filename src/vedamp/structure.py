@@ -16,7 +16,46 @@ import numpy as np
 from .errors import InputError
 
 __all__ = ["Structure", "shear_frame", "location_vector", "as_dense", "is_sparse", "check_matrix",
-           "check_definite", "matrix_norm"]
+           "check_definite", "matrix_norm", "check_range", "MAX_VALUE", "MIN_VALUE"]
+
+#: Largest magnitude of a value of a model (a parameter, a matrix entry), SI units.
+MAX_VALUE = 1e150
+#: Smallest magnitude of a nonzero value of a model, SI units.
+MIN_VALUE = 1e-150
+#: Why: the reason given with an out-of-range value.
+RANGE_REASON = ("(the squares and pairwise products that form D(s), its norms and the mode shapes must stay "
+                "inside double precision)")
+
+
+def check_range(name: str, value: float, *, zero: bool = True) -> float:
+    """Refuse a finite ``value`` outside ``[MIN_VALUE, MAX_VALUE]`` in magnitude (``0`` passes if ``zero``).
+
+    The value rule of vedamp: in SI units every value lies between 1e-150
+    and 1e150 in magnitude (or is 0 where 0 is allowed), so that the square
+    of each and the product of any two — the terms of ``D(s)`` (``s²m`` with
+    ``s² ~ k/m``, ``k0 b1 s²`` …), their norms, ``1/m`` in mass-normalised
+    mode shapes — are normal doubles (about 1e±308).  No physical quantity in
+    SI units comes near either bound.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the error.
+    value : float
+    zero : bool
+        Whether 0 is allowed.
+
+    Returns
+    -------
+    float
+    """
+    size = abs(value)
+    if size > MAX_VALUE:
+        raise InputError(name, f"must be at most {MAX_VALUE:g} in magnitude (SI units), got {value:g} {RANGE_REASON}")
+    if size < MIN_VALUE and (size > 0 or not zero):
+        least = f"0 or at least {MIN_VALUE:g}" if zero else f"at least {MIN_VALUE:g}"
+        raise InputError(name, f"must be {least} in magnitude (SI units), got {value:g} {RANGE_REASON}")
+    return value
 
 
 def _finite_positive_list(name, values):
@@ -31,6 +70,7 @@ def _finite_positive_list(name, values):
             raise InputError(f"{name}[{i + 1}]", f"must be finite, got {v}")
         if v <= 0:
             raise InputError(f"{name}[{i + 1}]", f"must be positive, got {v:g}")
+        check_range(f"{name}[{i + 1}]", v, zero=False)
     return arr
 
 
@@ -90,10 +130,11 @@ def check_matrix(name, value, n=None):
     Raises
     ------
     InputError
-        Not square (or not ``n × n``), complex, entries not finite, or not
-        symmetric to a relative tolerance of 1e-10 of its largest entry
-        (matrices symmetric only to round-off, like those of NLEVP, pass and
-        are symmetrised).
+        Not square (or not ``n × n``), complex, entries not finite, the
+        largest entry outside ``[MIN_VALUE, MAX_VALUE]`` in magnitude (unless
+        every entry is 0; see :func:`check_range`), or not symmetric to a
+        relative tolerance of 1e-10 of its largest entry (matrices symmetric
+        only to round-off, like those of NLEVP, pass and are symmetrised).
     """
     if is_sparse(value):
         import scipy.sparse as sp
@@ -120,7 +161,11 @@ def check_matrix(name, value, n=None):
         raise InputError(name, f"must be {n}x{n} like the mass matrix, got {a.shape[0]}x{a.shape[1]}")
     if not np.all(np.isfinite(entries)):
         raise InputError(name, "has entries that are not finite")
-    scale = max(float(np.max(np.abs(entries))) if entries.size else 0.0, 1e-300)
+    largest = float(np.max(np.abs(entries))) if entries.size else 0.0
+    if largest > MAX_VALUE or 0.0 < largest < MIN_VALUE:
+        raise InputError(name, f"has largest entry {largest:g}: it must be 0 or between {MIN_VALUE:g} and "
+                               f"{MAX_VALUE:g} in magnitude (SI units) {RANGE_REASON}")
+    scale = max(largest, 1e-300)
     if is_sparse(a):
         d = (a - a.T).tocsr()
         asym = float(np.max(np.abs(d.data))) if d.nnz else 0.0
@@ -270,6 +315,8 @@ class Structure:
                 raise InputError("structure.influence", f"must be {n} numbers (one per DOF), got shape {r.shape}")
             if not np.all(np.isfinite(r)):
                 raise InputError("structure.influence", "must be finite numbers (no NaN or infinity)")
+            if r.size and float(np.max(np.abs(r))) > MAX_VALUE:
+                check_range("structure.influence", float(np.max(np.abs(r))))
             object.__setattr__(self, "influence", r)
         if self.drifts is not None:
             try:
@@ -345,6 +392,7 @@ def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
     for name, v in (("structure.rayleigh[1]", a0), ("structure.rayleigh[2]", a1)):
         if not math.isfinite(v) or v < 0:
             raise InputError(name, f"must be finite and not negative, got {v:g}")
+        check_range(name, v)
     n = len(m)
     K = np.zeros((n, n))
     for i in range(n):
@@ -352,7 +400,16 @@ def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
         if i + 1 < n:
             K[i, i] += k[i + 1]
             K[i, i + 1] = K[i + 1, i] = -k[i + 1]
+    if float(np.max(K)) > MAX_VALUE:  # two storeys meeting at a floor
+        i = int(np.argmax(np.diag(K)))
+        check_range(f"structure.stiffnesses[{i + 1}] + structure.stiffnesses[{i + 2}]", float(K[i, i]))
     M = np.diag(m)
+    for name, factor, A in (("structure.rayleigh[1]", a0, M), ("structure.rayleigh[2]", a1, K)):
+        if factor:  # C = a0 M + a1 K: each product must be in range too
+            largest = factor * float(np.max(np.abs(A)))
+            if largest > MAX_VALUE or largest < MIN_VALUE:
+                raise InputError(name, f"makes the damping a0·M + a1·K reach {largest:g}, outside {MIN_VALUE:g} to "
+                                       f"{MAX_VALUE:g} (SI units) {RANGE_REASON}")
     C = a0 * M + a1 * K
     return Structure(M, K, C, kind="shear_frame")
 
