@@ -250,10 +250,13 @@ class Structure:
 
     The matrices may be dense arrays or scipy.sparse matrices; when any of
     them is sparse all three are kept sparse (``scipy.sparse.csr_array``).
-    Each is checked (:func:`check_matrix`: square, same size, finite,
-    symmetric to 1e-10 relative, then symmetrised) and ``M`` and ``K`` must be
-    positive definite (:func:`check_definite` says how far that is checked
-    for large sparse matrices).
+    Each is checked (:func:`check_matrix`: square, same size, finite, the
+    largest entry within the value range of :func:`check_range`, symmetric to
+    1e-10 relative, then symmetrised), ``M`` and ``K`` must be positive
+    definite (:func:`check_definite` says how far that is checked for large
+    sparse matrices), and the quotients ``K_ii/M_ii`` may span at most
+    ``1/eps`` (see :func:`_check_spread`: beyond, part of the structure cannot
+    move in double precision).
 
     Parameters
     ----------
@@ -296,6 +299,7 @@ class Structure:
 
             m, k = sp.csr_array(m), sp.csr_array(k)
             c = None if c is None else sp.csr_array(c)
+        _check_spread(self.kind, m, k)  # first: a rigid storey also makes K indefinite to rounding
         check_definite("structure.mass", m)
         check_definite("structure.stiffness", k)
         object.__setattr__(self, "mass", m)
@@ -362,6 +366,44 @@ class Structure:
         if not 1 <= i <= self.n:
             raise InputError(field, f"storey {i} is out of range 1..{self.n}")
         return (int(i) - 1, int(i))
+
+
+#: Largest ratio of the squared undamped frequencies a structure may span: 1/eps (4.5e15).
+SPREAD_LIMIT = 1.0 / float(np.finfo(float).eps)
+
+
+def _check_spread(kind, M, K):
+    """Refuse a structure whose squared undamped frequencies certainly span more than :data:`SPREAD_LIMIT`.
+
+    ``K_ii/M_ii`` is the Rayleigh quotient of the unit vector ``e_i``, so it
+    lies between the smallest and the largest eigenvalue ``ω²`` of
+    ``K φ = ω² M φ``: the quotients' spread is a lower bound of the
+    eigenvalues' spread (computed in O(n) from the diagonals).  Beyond
+    ``1/eps`` the lowest ``ω²`` lies below the rounding error of the highest
+    (a symmetric eigensolver, like ``D(s)`` itself, is accurate to
+    ``eps·ω²_max``): part of the structure cannot move in double precision (a
+    floor infinitely heavy, or a storey infinitely stiff, to rounding).
+    """
+    dk, dm = np.asarray(K.diagonal(), dtype=float), np.asarray(M.diagonal(), dtype=float)
+    if not (np.all(dk > 0) and np.all(dm > 0)):
+        return  # not definite: check_definite says so
+    q = dk / dm
+    lo, hi = int(np.argmin(q)), int(np.argmax(q))
+    if q[hi] <= SPREAD_LIMIT * q[lo]:
+        return
+    mid = float(np.median(q))
+    dof = lo if mid / q[lo] >= q[hi] / mid else hi  # the outlier
+    field = "structure.mass"
+    if kind == "shear_frame":  # name the floor's mass, or the stiffer of the storeys below and above it
+        off_m = abs(math.log(dm[dof] / float(np.median(dm))))
+        off_k = abs(math.log(dk[dof] / float(np.median(dk))))
+        above = -float(K[dof, dof + 1]) if dof + 1 < len(dk) else 0.0
+        storey = dof + 2 if above > dk[dof] - above else dof + 1
+        field = f"structure.masses[{dof + 1}]" if off_m >= off_k else f"structure.stiffnesses[{storey}]"
+    raise InputError(field, f"K_ii/M_ii ranges from {q[lo]:.3g} (DOF {lo + 1}) to {q[hi]:.3g} 1/s^2 (DOF {hi + 1}): "
+                            f"the squared undamped frequencies span at least {q[hi] / q[lo]:.3g}, more than double "
+                            f"precision resolves ({SPREAD_LIMIT:.3g}): DOF {dof + 1} is out of proportion with the rest "
+                            f"(a floor that cannot move, or a storey that cannot deform, to rounding)")
 
 
 def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
