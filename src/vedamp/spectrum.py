@@ -86,32 +86,12 @@ CUT_CLEARANCE = 1e-6
 # -- generalised polynomials of a network ----------------------------------------------------------------
 #
 # N(s) and D(s) of every network are sums  Σ_j a_j s^(e_j)  with real exponents e_j ≥ 0 and
-# coefficients a_j ≥ 0 (products and sums of element parameters).  They are kept as
-# {exponent: coefficient} dictionaries, for any α (rational or not).
+# coefficients a_j ≥ 0, kept as {exponent: coefficient} dictionaries, for any α (rational or not), in the
+# networks' scaled form (Network.coefficients): a long chain multiplied out would overflow.
 
 
 def _key(e: float) -> float:
     return round(float(e), 12)
-
-
-def _padd(a: dict, b: dict) -> dict:
-    out = dict(a)
-    for e, c in b.items():
-        out[e] = out.get(e, 0.0) + c
-    return out
-
-
-def _pmul(a: dict, b: dict) -> dict:
-    out: dict = {}
-    for e1, c1 in a.items():
-        for e2, c2 in b.items():
-            k = _key(e1 + e2)
-            out[k] = out.get(k, 0.0) + c1 * c2
-    return out
-
-
-def _prune(p: dict) -> dict:
-    return {e: c for e, c in p.items() if c != 0.0}
 
 
 def network_polynomials(network) -> tuple[dict, dict]:
@@ -127,29 +107,17 @@ def network_polynomials(network) -> tuple[dict, dict]:
     -------
     (dict, dict)
         Numerator (N/m times the units of ``D``) and denominator, zero
-        coefficients dropped.
+        coefficients dropped, both divided by the network's scaling constant
+        (:meth:`~vedamp.rheology.Network.coefficients`; only ratios of
+        coefficients are meaningful).
 
     Raises
     ------
     TypeError
         For a network class it does not know.
     """
-    if isinstance(network, Spring):
-        return _prune({0.0: network.k}), {0.0: 1.0}
-    if isinstance(network, Springpot):
-        return _prune({_key(network.alpha): network.c}), {0.0: 1.0}
-    if isinstance(network, Inerter):
-        return _prune({2.0: network.b}), {0.0: 1.0}
-    if isinstance(network, (Parallel, Series)):
-        num, den = network_polynomials(network.children[0])
-        for child in network.children[1:]:
-            n2, d2 = network_polynomials(child)
-            if isinstance(network, Parallel):
-                num, den = _padd(_pmul(num, d2), _pmul(n2, den)), _pmul(den, d2)
-            else:
-                num, den = _pmul(num, n2), _padd(_pmul(num, d2), _pmul(n2, den))
-            num, den = _prune(num), _prune(den)
-        return num, den
+    if isinstance(network, (Spring, Springpot, Inerter, Parallel, Series)):
+        return network.coefficients()
     raise TypeError(f"no polynomial form for network {network!r}")
 
 
