@@ -655,7 +655,7 @@ class Series(_Composite):
 
     def static_stiffness(self):
         values = [c.static_stiffness() for c in self.children]
-        return 0.0 if any(v == 0 for v in values) else 1.0 / sum(1.0 / v for v in values)
+        return 0.0 if any(v == 0 for v in values) else 1.0 / math.fsum(1.0 / v for v in values)
 
     @staticmethod
     def _combine(a: Parts, b: Parts) -> Parts:
@@ -699,6 +699,10 @@ def _degenerate_link(network):
     return network
 
 
+def _short(text: str, width: int = 60) -> str:
+    return text if len(text) <= width else text[:width - 5] + " …" + text[-3:]
+
+
 def check_network(network: Network, field: str = "network") -> Network:
     """Refuse a network no model can use; return it unchanged otherwise.
 
@@ -736,12 +740,13 @@ def check_network(network: Network, field: str = "network") -> Network:
         try:
             check_range(attr, value)
         except InputError as err:
-            raise InputError(field, f"{element.to_text()}: {err.field} {err.message}") from None
+            raise InputError(field, f"{_short(element.to_text())}: {err.field} {err.message}") from None
     link = _degenerate_link(network)
     if link is not None:
-        silent = [c.to_text() for c in link.children if not c.coefficients()[0]]
-        raise InputError(field, f"{link.to_text()} has no transfer function: {len(silent)} of its members "
-                                f"transmit no force ({', '.join(silent)}), so B = N/D is 0/0 at every s; "
+        silent = [i + 1 for i, c in enumerate(link.children) if not c.coefficients()[0]]
+        members = ", ".join(map(str, silent[:-1])) + f" and {silent[-1]}"
+        raise InputError(field, f"{_short(link.to_text())} has no transfer function: its members {members} "
+                                f"transmit no force (B = 0), so its B = N/D is 0/0 at every s; "
                                 f"give them nonzero values or leave them out")
     return network
 
