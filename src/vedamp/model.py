@@ -169,6 +169,13 @@ class Model:
         vary any of its fields by name); None for models built in code.
     layers : sequence of Layer
         Viscoelastic layers, terms ``B_l(s) A_l`` of ``D(s)``.
+
+    Raises
+    ------
+    InputError
+        A placement out of range, or a network that
+        :func:`~vedamp.rheology.check_network` refuses (a nonzero value below
+        1e-150, ``D ≡ 0``), named ``dampers[g].network`` / ``layers[l].network``.
     """
 
     structure: Structure

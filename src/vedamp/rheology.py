@@ -182,10 +182,10 @@ def _pscale(a: dict, f: float) -> dict:
     return {e: c * f for e, c in a.items()}
 
 
-def _pow2(x: float) -> float:
-    """The power of two ``p`` with ``x p`` in ``[1, 2)`` (for ``x > 0``), kept finite."""
-    e = math.frexp(x)[1]
-    return math.ldexp(1.0, max(-1000, min(1000, 1 - e)))
+def _pow2(x: float, times: float = 1.0) -> float:
+    """``times`` (a power of two) times the power of two ``p`` with ``x p`` in ``[1, 2)`` (``x > 0``), kept finite."""
+    e = 1 - math.frexp(x)[1] + (math.frexp(times)[1] - 1)
+    return math.ldexp(1.0, max(-1000, min(1000, e)))
 
 
 class Network:
@@ -608,7 +608,7 @@ class _Composite(Network):
             num, den = (n2, d2) if num is None else self._combine_coefficients(num, den, n2, d2)
         if den:
             g = _pow2(max(den.values()))
-            factors[0] *= g
+            factors[0] = _pow2(max(den.values()), factors[0])
             num, den = _pscale(num, g), _pscale(den, g)
         return tuple(factors), num, den
 

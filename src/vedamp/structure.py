@@ -442,9 +442,12 @@ def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
         if i + 1 < n:
             K[i, i] += k[i + 1]
             K[i, i + 1] = K[i + 1, i] = -k[i + 1]
-    if float(np.max(K)) > MAX_VALUE:  # two storeys meeting at a floor
+    if float(np.max(K)) > MAX_VALUE:  # two storeys meeting at a floor: K_ii = k_i + k_(i+1)
         i = int(np.argmax(np.diag(K)))
-        check_range(f"structure.stiffnesses[{i + 1}] + structure.stiffnesses[{i + 2}]", float(K[i, i]))
+        j = i + 1 if i + 1 < n and k[i + 1] > k[i] else i
+        raise InputError(f"structure.stiffnesses[{j + 1}]", f"with the storey next to it makes the stiffness matrix "
+                                                            f"reach {K[i, i]:g}, beyond {MAX_VALUE:g} (SI units) "
+                                                            f"{RANGE_REASON}")
     M = np.diag(m)
     for name, factor, A in (("structure.rayleigh[1]", a0, M), ("structure.rayleigh[2]", a1, K)):
         if factor:  # C = a0 M + a1 K: each product must be in range too
