@@ -170,16 +170,18 @@ def _padd(a: dict, b: dict) -> dict:
 
 
 def _pmul(a: dict, b: dict) -> dict:
+    if len(b) == 1 and 0.0 in b:  # the common case: a pole-free member, D = 1 (times a power of two)
+        return _pscale(a, b[0.0])
     out: dict = {}
     for e1, c1 in a.items():
         for e2, c2 in b.items():
-            k = _key(e1 + e2)
+            k = _key(e1 + e2) if e1 and e2 else e1 + e2
             out[k] = out.get(k, 0.0) + c1 * c2
     return {e: c for e, c in out.items() if c != 0.0}
 
 
 def _pscale(a: dict, f: float) -> dict:
-    return {e: c * f for e, c in a.items()}
+    return a if f == 1.0 else {e: c * f for e, c in a.items() if c * f != 0.0}
 
 
 def _pow2(x: float, times: float = 1.0) -> float:
@@ -244,7 +246,11 @@ class Network:
         transmit no force (``N ≡ 0``: zero springs, dashpots, springpots or
         inerters), or contains such a link.
         """
-        return not self.coefficients()[1]
+        return not self._coefficients()[1]
+
+    def _coefficients(self) -> tuple[dict, dict]:
+        """:meth:`coefficients` without the defensive copy (for reading only)."""
+        return self.coefficients()
 
     def numerator(self, s, shift=1.0):
         """``(N, dN/ds)`` only — all a pole-free network (``D = 1``) needs."""
@@ -589,6 +595,9 @@ class _Composite(Network):
     def coefficients(self):
         return dict(self._num), dict(self._den)
 
+    def _coefficients(self):
+        return self._num, self._den
+
     def _parts(self, s, shift, f):
         # N and D are multilinear in the members' (N_i, D_i): a constant on the first member scales both
         kids, factors = self.children, self._factors
@@ -601,7 +610,7 @@ class _Composite(Network):
         """Member factors and the scaled ``(N, D)`` coefficients; the last factor applied fixes ``max D`` in [1, 2)."""
         factors, num, den = [], None, None
         for child in self.children:
-            n2, d2 = child.coefficients()
+            n2, d2 = child._coefficients()
             f = self._member_factor(n2)
             n2, d2 = _pscale(n2, f), _pscale(d2, f)
             factors.append(f)
