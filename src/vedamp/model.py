@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .errors import InputError
-from .rheology import Network
+from .rheology import Network, check_network
 from .structure import Structure, as_dense, check_matrix, is_sparse, location_vector
 from .temperature import Material
 
@@ -53,6 +53,8 @@ class DamperGroup:
     _locations: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        if not isinstance(self.network, Network):
+            raise TypeError(f"a damper group's network must be a Network, got {self.network!r}")
         if len(self.placements) == 0:
             raise InputError("dampers", "a damper group needs at least one placement")
         object.__setattr__(self, "placements", tuple(tuple(int(d) for d in pl) for pl in self.placements))
@@ -146,6 +148,13 @@ class Model:
         vary any of its fields by name); None for models built in code.
     layers : sequence of Layer
         Viscoelastic layers, terms ``B_l(s) A_l`` of ``D(s)``.
+
+    Raises
+    ------
+    InputError
+        A placement out of range, or a network that
+        :func:`~vedamp.rheology.check_network` refuses (a nonzero value below
+        1e-150, ``D ≡ 0``), named ``dampers[g].network`` / ``layers[l].network``.
     """
 
     structure: Structure
@@ -159,11 +168,13 @@ class Model:
         object.__setattr__(self, "dampers", tuple(self.dampers))
         object.__setattr__(self, "layers", tuple(self.layers))
         for g, group in enumerate(self.dampers):
+            check_network(group.network, f"dampers[{g + 1}].network")
             for pl in group.placements:
                 location_vector(self.n, pl, field=f"dampers[{g + 1}].between")
         for l, layer in enumerate(self.layers):
             if not isinstance(layer, Layer):
                 raise TypeError(f"layers[{l + 1}] must be a Layer, got {layer!r}")
+            check_network(layer.network, f"layers[{l + 1}].network")
             shape = layer.matrix.shape
             if shape != (self.n, self.n):
                 raise InputError(f"layers[{l + 1}].matrix",

@@ -17,7 +17,46 @@ from . import limits
 from .errors import InputError
 
 __all__ = ["Structure", "shear_frame", "location_vector", "as_dense", "is_sparse", "check_matrix",
-           "check_definite", "matrix_norm"]
+           "check_definite", "matrix_norm", "check_range", "MAX_VALUE", "MIN_VALUE"]
+
+#: Largest magnitude of a value of a model (a parameter, a matrix entry), SI units.
+MAX_VALUE = 1e150
+#: Smallest magnitude of a nonzero value of a model, SI units.
+MIN_VALUE = 1e-150
+#: Why: the reason given with an out-of-range value.
+RANGE_REASON = ("(the squares and pairwise products that form D(s), its norms and the mode shapes must stay "
+                "inside double precision)")
+
+
+def check_range(name: str, value: float, *, zero: bool = True) -> float:
+    """Refuse a finite ``value`` outside ``[MIN_VALUE, MAX_VALUE]`` in magnitude (``0`` passes if ``zero``).
+
+    The value rule of vedamp: in SI units every value lies between 1e-150
+    and 1e150 in magnitude (or is 0 where 0 is allowed), so that the square
+    of each and the product of any two — the terms of ``D(s)`` (``s²m`` with
+    ``s² ~ k/m``, ``k0 b1 s²`` …), their norms, ``1/m`` in mass-normalised
+    mode shapes — are normal doubles (about 1e±308).  No physical quantity in
+    SI units comes near either bound.
+
+    Parameters
+    ----------
+    name : str
+        Field name for the error.
+    value : float
+    zero : bool
+        Whether 0 is allowed.
+
+    Returns
+    -------
+    float
+    """
+    size = abs(value)
+    if size > MAX_VALUE:
+        raise InputError(name, f"must be at most {MAX_VALUE:g} in magnitude (SI units), got {value:g} {RANGE_REASON}")
+    if size < MIN_VALUE and (size > 0 or not zero):
+        least = f"0 or at least {MIN_VALUE:g}" if zero else f"at least {MIN_VALUE:g}"
+        raise InputError(name, f"must be {least} in magnitude (SI units), got {value:g} {RANGE_REASON}")
+    return value
 
 
 def _finite_positive_list(name, values):
@@ -36,6 +75,8 @@ def _finite_positive_list(name, values):
         if not math.isfinite(v):
             raise InputError(f"{name}[{i + 1}]", f"must be finite, got {v}")
         raise InputError(f"{name}[{i + 1}]", f"must be positive, got {v:g}")
+    for i in np.nonzero((arr > MAX_VALUE) | (arr < MIN_VALUE))[0][:1]:
+        check_range(f"{name}[{i + 1}]", float(arr[i]), zero=False)
     return arr
 
 
@@ -90,10 +131,11 @@ def check_matrix(name, value, n=None):
     Raises
     ------
     InputError
-        Not square (or not ``n × n``), complex, entries not finite, or not
-        symmetric to a relative tolerance of 1e-10 of its largest entry
-        (matrices symmetric only to round-off, like those of NLEVP, pass and
-        are symmetrised).
+        Not square (or not ``n × n``), complex, entries not finite, the
+        largest entry outside ``[MIN_VALUE, MAX_VALUE]`` in magnitude (unless
+        every entry is 0; see :func:`check_range`), or not symmetric to a
+        relative tolerance of 1e-10 of its largest entry (matrices symmetric
+        only to round-off, like those of NLEVP, pass and are symmetrised).
     """
     if is_sparse(value):
         import scipy.sparse as sp
@@ -122,7 +164,11 @@ def check_matrix(name, value, n=None):
         raise InputError(name, f"must be {n}x{n} like the mass matrix, got {a.shape[0]}x{a.shape[1]}")
     if not np.all(np.isfinite(entries)):
         raise InputError(name, "has entries that are not finite")
-    scale = max(float(np.max(np.abs(entries))) if entries.size else 0.0, 1e-300)
+    largest = float(np.max(np.abs(entries))) if entries.size else 0.0
+    if largest > MAX_VALUE or 0.0 < largest < MIN_VALUE:
+        raise InputError(name, f"has largest entry {largest:g}: it must be 0 or between {MIN_VALUE:g} and "
+                               f"{MAX_VALUE:g} in magnitude (SI units) {RANGE_REASON}")
+    scale = max(largest, 1e-300)
     if is_sparse(a):
         d = (a - a.T).tocsr()
         asym = float(np.max(np.abs(d.data))) if d.nnz else 0.0
@@ -207,10 +253,13 @@ class Structure:
 
     The matrices may be dense arrays or scipy.sparse matrices; when any of
     them is sparse all three are kept sparse (``scipy.sparse.csr_array``).
-    Each is checked (:func:`check_matrix`: square, same size, finite,
-    symmetric to 1e-10 relative, then symmetrised) and ``M`` and ``K`` must be
-    positive definite (:func:`check_definite` says how far that is checked
-    for large sparse matrices).
+    Each is checked (:func:`check_matrix`: square, same size, finite, the
+    largest entry within the value range of :func:`check_range`, symmetric to
+    1e-10 relative, then symmetrised), ``M`` and ``K`` must be positive
+    definite (:func:`check_definite` says how far that is checked for large
+    sparse matrices), and the quotients ``K_ii/M_ii`` may span at most
+    ``1/eps`` (see :func:`_check_spread`: beyond, part of the structure cannot
+    move in double precision).
 
     Parameters
     ----------
@@ -266,6 +315,7 @@ class Structure:
 
             m, k = sp.csr_array(m), sp.csr_array(k)
             c = None if c is None else sp.csr_array(c)
+        _check_spread(self.kind, m, k)  # first: a rigid storey also makes K indefinite to rounding
         check_definite("structure.mass", m)
         check_definite("structure.stiffness", k)
         object.__setattr__(self, "mass", m)
@@ -287,6 +337,8 @@ class Structure:
                 raise InputError("structure.influence", f"must be {n} numbers (one per DOF), got shape {r.shape}")
             if not np.all(np.isfinite(r)):
                 raise InputError("structure.influence", "must be finite numbers (no NaN or infinity)")
+            if r.size and float(np.max(np.abs(r))) > MAX_VALUE:
+                check_range("structure.influence", float(np.max(np.abs(r))))
             object.__setattr__(self, "influence", r)
         if self.drifts is not None:
             try:
@@ -334,6 +386,44 @@ class Structure:
         return (int(i) - 1, int(i))
 
 
+#: Largest ratio of the squared undamped frequencies a structure may span: 1/eps (4.5e15).
+SPREAD_LIMIT = 1.0 / float(np.finfo(float).eps)
+
+
+def _check_spread(kind, M, K):
+    """Refuse a structure whose squared undamped frequencies certainly span more than :data:`SPREAD_LIMIT`.
+
+    ``K_ii/M_ii`` is the Rayleigh quotient of the unit vector ``e_i``, so it
+    lies between the smallest and the largest eigenvalue ``ω²`` of
+    ``K φ = ω² M φ``: the quotients' spread is a lower bound of the
+    eigenvalues' spread (computed in O(n) from the diagonals).  Beyond
+    ``1/eps`` the lowest ``ω²`` lies below the rounding error of the highest
+    (a symmetric eigensolver, like ``D(s)`` itself, is accurate to
+    ``eps·ω²_max``): part of the structure cannot move in double precision (a
+    floor infinitely heavy, or a storey infinitely stiff, to rounding).
+    """
+    dk, dm = np.asarray(K.diagonal(), dtype=float), np.asarray(M.diagonal(), dtype=float)
+    if not (np.all(dk > 0) and np.all(dm > 0)):
+        return  # not definite: check_definite says so
+    q = dk / dm
+    lo, hi = int(np.argmin(q)), int(np.argmax(q))
+    if q[hi] <= SPREAD_LIMIT * q[lo]:
+        return
+    mid = float(np.median(q))
+    dof = lo if mid / q[lo] >= q[hi] / mid else hi  # the outlier
+    field = "structure.mass"
+    if kind == "shear_frame":  # name the floor's mass, or the stiffer of the storeys below and above it
+        off_m = abs(math.log(dm[dof] / float(np.median(dm))))
+        off_k = abs(math.log(dk[dof] / float(np.median(dk))))
+        above = -float(K[dof, dof + 1]) if dof + 1 < len(dk) else 0.0
+        storey = dof + 2 if above > dk[dof] - above else dof + 1
+        field = f"structure.masses[{dof + 1}]" if off_m >= off_k else f"structure.stiffnesses[{storey}]"
+    raise InputError(field, f"K_ii/M_ii ranges from {q[lo]:.3g} (DOF {lo + 1}) to {q[hi]:.3g} 1/s^2 (DOF {hi + 1}): "
+                            f"the squared undamped frequencies span at least {q[hi] / q[lo]:.3g}, more than double "
+                            f"precision resolves ({SPREAD_LIMIT:.3g}): DOF {dof + 1} is out of proportion with the rest "
+                            f"(a floor that cannot move, or a storey that cannot deform, to rounding)")
+
+
 def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
     """Build a shear frame from floor masses and storey stiffnesses.
 
@@ -364,9 +454,23 @@ def shear_frame(masses, stiffnesses, rayleigh=(0.0, 0.0)) -> Structure:
     for name, v in (("structure.rayleigh[1]", a0), ("structure.rayleigh[2]", a1)):
         if not math.isfinite(v) or v < 0:
             raise InputError(name, f"must be finite and not negative, got {v:g}")
+        check_range(name, v)
     n = len(m)
     upper = -k[1:]
     main = k + np.append(k[1:], 0.0)
+    if float(np.max(main)) > MAX_VALUE:  # two storeys meeting at a floor: K_ii = k_i + k_(i+1)
+        i = int(np.argmax(main))
+        j = i + 1 if i + 1 < n and k[i + 1] > k[i] else i
+        raise InputError(f"structure.stiffnesses[{j + 1}]", f"with the storey next to it makes the stiffness matrix "
+                                                            f"reach {main[i]:g}, beyond {MAX_VALUE:g} (SI units) "
+                                                            f"{RANGE_REASON}")
+    for name, factor, largest in (("structure.rayleigh[1]", a0, float(np.max(m))),
+                                  ("structure.rayleigh[2]", a1, float(np.max(main)))):
+        if factor:  # C = a0 M + a1 K: each product must be in range too
+            largest *= factor
+            if largest > MAX_VALUE or largest < MIN_VALUE:
+                raise InputError(name, f"makes the damping a0·M + a1·K reach {largest:g}, outside {MIN_VALUE:g} to "
+                                       f"{MAX_VALUE:g} (SI units) {RANGE_REASON}")
     if n > limits.SPARSE_FRAME_ABOVE:  # tridiagonal K, diagonal M: no n × n arrays
         import scipy.sparse as sp
 
