@@ -193,6 +193,14 @@ class Model:
         """Number of structural degrees of freedom."""
         return self.structure.n
 
+    def with_changes(self, **changes) -> "Model":
+        """A copy with some fields replaced (checked again); the undamped modes are kept when the structure is
+        the same, and ``document`` is dropped (it no longer describes the copy)."""
+        new = replace(self, document=None, **changes)
+        if "structure" not in changes:
+            new._undamped.extend(self._undamped)
+        return new
+
     def with_temperature(self, temperature: float | None) -> "Model":
         """The same model with another default temperature."""
         return replace(self, temperature=temperature)

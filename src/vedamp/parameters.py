@@ -235,7 +235,7 @@ def with_parameter(model, path: str, value: float):
         except InputError as err:
             raise InputError(path, err.message) from None
         items[i] = dataclasses.replace(items[i], network=network)
-        return _rebuilt(model, **{head: tuple(items)})
+        return model.with_changes(**{head: tuple(items)})
     if head == "structure":
         from .structure import shear_frame
 
@@ -252,7 +252,7 @@ def with_parameter(model, path: str, value: float):
             frame = shear_frame(arrays["masses"], arrays["stiffnesses"], arrays["rayleigh"])
         except InputError as err:
             raise InputError(path, err.message) from None
-        return _rebuilt(model, structure=frame)
+        return model.with_changes(structure=frame)
     # materials
     material = _material(model, path, segs[1][0])
     law = material.shift_law
@@ -264,12 +264,4 @@ def with_parameter(model, path: str, value: float):
     except InputError as err:
         raise InputError(path, err.message) from None
     swap = lambda item: dataclasses.replace(item, material=new) if item.material == material else item
-    return _rebuilt(model, dampers=tuple(map(swap, model.dampers)), layers=tuple(map(swap, model.layers)))
-
-
-def _rebuilt(model, **changes):
-    """``dataclasses.replace`` of the model; the undamped modes are kept when the structure is the same."""
-    new = dataclasses.replace(model, document=None, **changes)
-    if "structure" not in changes:
-        new._undamped.extend(model._undamped)
-    return new
+    return model.with_changes(dampers=tuple(map(swap, model.dampers)), layers=tuple(map(swap, model.layers)))
