@@ -425,18 +425,14 @@ def exact_spectra(model, temperatures, region=None, options=None, lowest: int | 
     number of exact eigenvalues inside the region.
     """
     from .nep.contour import ArgumentPrinciple, ContourResult, ContourOptions
-    from .spectrum.solve import classified, empty_spectrum, search_region, structural_reference
+    from .spectrum.solve import classified_spectra
 
     opt = options if isinstance(options, ContourOptions) else ContourOptions()
-    temps, op_temps, modal, partial = structural_reference(model, temperatures, region, lowest)
-    mop = model.operator(op_temps)
-    split = mop.split.with_storage(sparse=False)
-    out = []
-    for p, T in enumerate(temps):
-        reg, note = search_region(model, region, T, split.real)
-        if reg is None:
-            out.append(empty_spectrum(T, region, note))
-            continue
+
+    def prepare(mop, op_temps):
+        return mop.split.with_storage(sparse=False), None
+
+    def solve_at(split, context, reg, p, T):
         s = exact_eigenvalues(model, T).eigenvalues
         if split.real:  # conjugates below the real axis are eigenvalues too
             s = np.concatenate([s, np.conj(s[s.imag > 0])])
@@ -447,7 +443,8 @@ def exact_spectra(model, temperatures, region=None, options=None, lowest: int | 
         order = np.lexsort((s.real, s.imag))
         s, vecs, res = s[order], vecs[order], res[order]
         count = ArgumentPrinciple(complex(len(s)), len(s), 0)
-        result = ContourResult(reg, p, s, vecs, res, np.ones(len(s), bool), res <= opt.residual_tol,
-                               np.ones(len(s), bool), np.ones(1), len(s), count, 0)
-        out.append(classified(model, mop, result, modal[p], reg, T, split.real, partial, note))
-    return out
+        return ContourResult(reg, p, s, vecs, res, np.ones(len(s), bool), res <= opt.residual_tol,
+                             np.ones(len(s), bool), np.ones(1), len(s), count, 0)
+
+    return classified_spectra(model, temperatures, region, lowest, prepare, solve_at)
+

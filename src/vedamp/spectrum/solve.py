@@ -17,8 +17,8 @@ from .classify import classify
 from .region import REGION_MARGIN, default_region
 from .results import Spectrum
 
-__all__ = ["spectrum", "spectra_at", "contour_spectra", "structural_reference", "classified", "search_region",
-           "empty_spectrum"]
+__all__ = ["spectrum", "spectra_at", "contour_spectra", "classified_spectra", "structural_reference", "classified",
+           "search_region", "empty_spectrum"]
 
 
 def _pole_correction(model, op_temps):
@@ -194,24 +194,50 @@ def search_region(model, region, temperature, real: bool):
                                "eigenvalue)")
 
 
-def contour_spectra(model, temperatures, region=None, options: ContourOptions | None = None,
-                    lowest: int | None = None) -> list[Spectrum]:
-    """Spectra by Beyn's contour-integral method (the ``"contour"`` method of :func:`spectra_at`)."""
+def classified_spectra(model, temperatures, region, lowest, prepare, solve_at) -> list[Spectrum]:
+    """Spectra at each temperature by one solver, classified: the frame every spectrum method shares.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures, region, lowest
+        As for :func:`spectra_at`.
+    prepare : callable
+        ``prepare(mop, op_temps) -> (split, context)``: the operator the
+        solver works on (its ``real`` decides the region) and whatever it
+        needs at every temperature.
+    solve_at : callable
+        ``solve_at(split, context, region, p, T) -> ContourResult``: the
+        eigenpairs inside ``region`` for problem ``p`` (temperature ``T``).
+    """
     temps, op_temps, modal, partial = structural_reference(model, temperatures, region, lowest)
     mop = model.operator(op_temps)
-    split, unscale = contour_operator(model, mop)
-    correction = _pole_correction(model, op_temps)
+    split, context = prepare(mop, op_temps)
     out = []
     for p, T in enumerate(temps):
         reg, note = search_region(model, region, T, split.real)
         if reg is None:
             out.append(empty_spectrum(T, region, note))
             continue
-        res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
-        if unscale is not None:
-            res = replace(res, vectors=res.vectors * unscale[None, :])
+        res = solve_at(split, context, reg, p, T)
         out.append(classified(model, mop, res, modal[p], reg, T, split.real, partial, note))
     return out
+
+
+def contour_spectra(model, temperatures, region=None, options: ContourOptions | None = None,
+                    lowest: int | None = None) -> list[Spectrum]:
+    """Spectra by Beyn's contour-integral method (the ``"contour"`` method of :func:`spectra_at`)."""
+
+    def prepare(mop, op_temps):
+        split, unscale = contour_operator(model, mop)
+        return split, (unscale, _pole_correction(model, op_temps))
+
+    def solve_at(split, context, reg, p, T):
+        unscale, correction = context
+        res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
+        return res if unscale is None else replace(res, vectors=res.vectors * unscale[None, :])
+
+    return classified_spectra(model, temperatures, region, lowest, prepare, solve_at)
 
 
 def spectrum(model, temperature=None, region=None, options=None, lowest: int | None = None,
