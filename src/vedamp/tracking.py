@@ -1,0 +1,667 @@
+"""Modes followed along temperature: where ``modes_at``'s labels change branch, and tracked modes.
+
+vedamp has two definitions of "mode *i*" on a temperature grid:
+
+*Labelled* (:func:`vedamp.modes_at`, ``vedamp modes``, ``vedamp sweep``)
+    At every temperature by itself, mode *i* is the end of the homotopy
+    branch started from the *i*-th undamped mode.  A row never depends on
+    the rest of the grid, but near an exceptional point of the homotopy the
+    label can hand over from one branch to another between neighbouring
+    temperatures (figure 6 of ``vedamp paper``, ``b1 = 10000 kg``: mode 1
+    between 18 and 19 °C).  :func:`branch_switches` says where.
+
+*Tracked* (:func:`track_modes`)
+    Mode *i* at the first temperature is labelled mode *i*; at every later
+    grid point it is the continuation, along temperature, of tracked mode *i*
+    at the point before.  Curves are continuous, but a row depends on where
+    the grid starts.
+
+Continuation along temperature
+------------------------------
+The grid ``T_0, T_1, …`` is refined into ``U = 2**levels`` equal sub-steps
+per interval and one operator (:meth:`Model.operator`, problem index = sub-
+temperature) is built over all of them.  Each eigenpair ``(s, x)`` of the
+augmented operator (structural and internal damper degrees of freedom) is
+continued by natural-parameter continuation: an Euler predictor whose
+tangent is one Newton step at the neighbouring sub-temperature (a finite
+difference ``dx/dT`` over one sub-step), then Newton's method on the
+bordered system at the new sub-temperature.  A step is accepted only when
+Newton converges, the corrector moves ``s`` by at most ``corrector_ratio``
+of the predicted motion (and the vector likewise) — a jump to another branch
+would need that branch within that distance of the prediction — and the
+eigenvector's MAC with the last one is at least ``min_mac``; otherwise the
+step is divided by four, down to one sub-step.  All roots of all modes (and,
+for :func:`branch_switches`, of all intervals) advance together in one
+numpy batch, each with its own step.
+
+Roots on the real axis
+~~~~~~~~~~~~~~~~~~~~~~
+A mode is a *pair* of roots: ``{s, s̄}`` (vedamp reports ``s``, ``Im s > 0``)
+or, overdamped, two real roots ``{r1, r2}`` (``Mode.real_roots``).  For a
+real operator (integer powers of ``s`` only) a complex root that reaches the
+real axis meets its conjugate and the pair goes on as two real roots; two
+real roots that meet go on as a complex pair.  Where a step of one sub-step
+fails there, the roots at the next sub-temperature are read off a quadratic
+fitted to ``g(x) = 1/(bᵀT(x)⁻¹b)`` at three real points around the meeting
+(``b``: the real part of the eigenvector; ``g`` vanishes at the eigenvalues
+and is analytic through a double root) and refined by Newton's method.  The
+continuation of a mode's pair is then the set of roots its roots have become.
+
+Branch cut (α < 1)
+~~~~~~~~~~~~~~~~~~
+For fractional orders the negative real axis is the branch cut of ``s^α``.
+A root whose step fails next to it has left the principal sheet there:
+its continuation ends ("cut").  ``modes_at`` flags a mode whose homotopy
+branch ran into the cut as overdamped with a ``reason`` and no residual
+(it has no eigenvalue).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConvergenceError
+from .modal import ModalResult, Mode, mode_count, modes_at, reduced_residuals
+# The continuation solver's Newton iteration and helpers; private there today, to become public.
+from .nep.continuation import _mac, _newton, _normaliser
+from .nep.split import batched_solve
+from .response import sum_of_drifts_at
+
+__all__ = ["TrackingOptions", "BranchLinks", "branch_links", "branch_switches", "track_modes"]
+
+# outcome of one mode over one interval (BranchLinks.status)
+SAME = "same"
+SWITCH = "switch"
+UNRESOLVED = "unresolved"
+
+# states of one root being followed
+_LIVE, _DONE, _CUT, _FAILED = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class TrackingOptions:
+    """Settings of the continuation along temperature.
+
+    Parameters
+    ----------
+    levels : int
+        Each grid interval is refined into ``2**levels`` sub-steps; steps are
+        whole numbers of sub-steps, one sub-step at the smallest.
+    path_tol : float
+        Relative Newton tolerance on ``s`` along the path.
+    final_tol : float
+        Relative Newton tolerance on ``s`` at the grid points.
+    max_newton : int
+        Newton iterations allowed per corrector.
+    corrector_ratio : float
+        Largest accepted ``|s_corrected − s_predicted| / |s_predicted − s|``
+        (and the same for the eigenvector).
+    min_mac : float
+        Smallest MAC between the eigenvectors before and after a step.
+    match_tol : float
+        Relative distance within which the continued eigenvalue and the
+        labelled one are the same (:func:`branch_links`).
+    match_mac : float
+        Smallest MAC of their structural vectors.
+    axis_ratio : float
+        A root with ``|Im s| < axis_ratio·|s|`` and ``Re s < 0`` whose step
+        fails is next to the real axis (a meeting, or the branch cut).
+    max_steps : int
+        Predictor–corrector rounds allowed (all roots advance in each).
+    """
+
+    levels: int = 10
+    path_tol: float = 1e-10
+    final_tol: float = 1e-14
+    max_newton: int = 8
+    corrector_ratio: float = 0.25
+    min_mac: float = 0.5
+    match_tol: float = 1e-6
+    match_mac: float = 0.9
+    axis_ratio: float = 0.05
+    max_steps: int = 20000
+
+
+@dataclass(frozen=True)
+class BranchLinks:
+    """Whether ``modes_at``'s mode *i* at one grid point continues mode *i* at the point before.
+
+    Attributes
+    ----------
+    temperatures : tuple of float
+        The grid, °C.
+    status : ndarray of str, shape (P, K)
+        For ``k ≥ 1``: ``"same"`` (mode *i* at ``T_k`` is the continuation of
+        mode *i* at ``T_{k-1}``), ``"switch"`` (it is not) or ``"unresolved"``
+        (the continuation did not converge); ``""`` in row 0.
+    continued : ndarray of complex, shape (P, K)
+        Where mode *i*'s root at ``T_{k-1}`` arrived at ``T_k`` (1/s): the
+        complex root, or for a real pair the root of smaller magnitude; NaN
+        in row 0, for a root that left the principal sheet and for an
+        unresolved one.
+    """
+
+    temperatures: tuple
+    status: np.ndarray
+    continued: np.ndarray
+
+    @property
+    def switched(self) -> np.ndarray:
+        """``status != "same"`` (unresolved counts as a switch), False in row 0; shape (P, K)."""
+        out = self.status != SAME
+        out[0] = False
+        return out
+
+
+# -- the sub-grid and its operator ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """The temperature grid refined into ``units`` sub-steps per interval, and its operator."""
+
+    temperatures: np.ndarray  # (P,) the grid, °C
+    sub: np.ndarray           # (U (P-1) + 1,) sub-temperatures; sub[k U] = temperatures[k]
+    units: int                # U
+    op: object                # SplitOperator, problem j = sub[j]
+    n: int                    # structural DOFs
+
+
+def _grid(model, temperatures, opt: TrackingOptions) -> _Grid:
+    temps = np.asarray(list(temperatures), dtype=float)
+    if temps.ndim != 1 or not len(temps):
+        raise ValueError("temperatures must be a non-empty sequence of numbers")
+    U = 2 ** int(opt.levels)
+    frac = np.arange(U) / U
+    parts = [a + (b - a) * frac for a, b in zip(temps[:-1], temps[1:])]
+    sub = np.concatenate(parts + [temps[-1:]])
+    mop = model.operator(sub)
+    return _Grid(temps, sub, U, mop.split, mop.n)
+
+
+# -- eigenpairs of the augmented operator ---------------------------------------------------------------------
+
+
+def _solve_each(op, s, p, rhs):
+    """``T(s_b)⁻¹ rhs_b`` for each point of a batch (``t = 1``); a flag per point for singular ones."""
+    if not op.sparse:
+        T, _, _ = op.matrices(s, np.ones(len(s)), p, "T")
+        return batched_solve(T, rhs)
+    x = np.zeros_like(rhs, dtype=complex)
+    ok = np.ones(len(s), dtype=bool)
+    for b in range(len(s)):
+        try:
+            x[b] = op.solve(s[b:b + 1], p[b:b + 1], rhs[b][:, None])[0, :, 0]
+        except RuntimeError:  # exactly singular
+            ok[b] = False
+    return x, ok & np.all(np.isfinite(x), axis=1)
+
+
+def _augmented(grid: _Grid, s, p, q_struct, opt: TrackingOptions):
+    """Full eigenvectors (structural and internal DOFs) of known eigenvalues, polished by Newton.
+
+    Parameters
+    ----------
+    s : ndarray of complex, shape (B,)
+        Eigenvalues at sub-temperatures ``p``.
+    q_struct : ndarray, shape (B, n)
+        A structural vector each (the mode shape, or any vector not
+        orthogonal to it): one step of inverse iteration at ``s`` gives the
+        null vector.
+
+    Returns
+    -------
+    s, x : ndarray, shapes (B,), (B, N)
+    """
+    op = grid.op
+    b = np.zeros((len(s), op.size), dtype=complex)
+    b[:, :grid.n] = q_struct
+    x, ok = _solve_each(op, s, p, b)
+    x = np.where(ok[:, None], x, b)
+    x = x / np.max(np.abs(x), axis=1, keepdims=True)
+    real = np.abs(s.imag) == 0
+    x[real] = _realified(x[real])
+    s_p, x_p, _, conv, _ = _newton(op, s, x, np.ones(len(s)), p, _normaliser(x), opt.final_tol, 6)
+    use = conv & (np.abs(s_p - s) <= 1e-8 * np.abs(s))
+    s, x = np.where(use, s_p, s), np.where(use[:, None], x_p, x)
+    return s, x
+
+
+def _realified(x):
+    """Vectors scaled by their largest entry and cut to their real part (real roots of real problems)."""
+    if not len(x):
+        return x
+    k = np.argmax(np.abs(x), axis=1)
+    v = x / x[np.arange(len(x)), k][:, None]
+    return v.real.astype(complex)
+
+
+# -- following roots along the sub-grid ---------------------------------------------------------------------
+
+
+class _Roots:
+    """The roots being followed, as arrays (one row per root; rows are appended when a pair splits)."""
+
+    def __init__(self, s, x, real, pos, goal, owner):
+        B = len(s)
+        self.s = np.asarray(s, dtype=complex).copy()
+        self.x = np.asarray(x, dtype=complex).copy()
+        self.real = np.asarray(real, dtype=bool).copy()
+        self.pos = np.asarray(pos, dtype=int).copy()
+        self.goal = np.asarray(goal, dtype=int).copy()
+        self.owner = np.asarray(owner, dtype=int).copy()
+        self.state = np.where(self.pos == self.goal, _DONE, _LIVE)
+        self.h = np.zeros(B, dtype=int)
+        self.met = np.zeros(B, dtype=bool)      # went through a meeting on the real axis
+        self.first = np.ones(B, dtype=bool)     # the root a pair's representative follows
+        self.note = [""] * B
+
+    def __len__(self):
+        return len(self.s)
+
+    def spawn(self, i, s, x, pos):
+        """Add the second real root of a pair that root ``i`` met on the real axis."""
+        self.s = np.append(self.s, complex(s))
+        self.x = np.vstack([self.x, x[None, :]])
+        for name, value in (("real", True), ("pos", pos), ("goal", self.goal[i]), ("owner", self.owner[i]),
+                            ("state", _LIVE), ("h", 1), ("met", True), ("first", False)):
+            setattr(self, name, np.append(getattr(self, name), value))
+        self.note.append("")
+
+
+def _next_stop(pos, goal, U):
+    """The next sub-index a step may reach: the goal, or the next grid point on the way."""
+    up = goal > pos
+    return np.where(up, np.minimum((pos // U + 1) * U, goal), np.maximum(((pos - 1) // U) * U, goal))
+
+
+def _follow(grid: _Grid, roots: _Roots, opt: TrackingOptions, record=None):
+    """Advance every live root to its goal (in place).
+
+    ``record(roots, rows)``, if given, is called after every round with the
+    rows that have just reached a grid point (and at the start for those on
+    one).
+    """
+    op, U = grid.op, grid.units
+    roots.h[:] = np.where(roots.h > 0, roots.h, U)
+    if record is not None:
+        record(roots, np.arange(len(roots)))
+    for _ in range(opt.max_steps):
+        a = np.nonzero(roots.state == _LIVE)[0]
+        if not len(a):
+            return
+        pos, goal = roots.pos[a], roots.goal[a]
+        step_dir = np.sign(goal - pos)
+        room = np.abs(_next_stop(pos, goal, U) - pos)
+        hh = np.minimum(roots.h[a], room)
+        new = pos + step_dir * hh
+        s0, x0, real = roots.s[a], roots.x[a], roots.real[a]
+        c = _normaliser(x0)
+        one = np.ones(len(a))
+        # tangent: one Newton step at the neighbouring sub-temperature (a finite difference over a sub-step)
+        s_u, x_u, _, ok_u, _ = _newton(op, s0, x0, one, pos + step_dir, c, 1.0, 1)
+        ds, dx = s_u - s0, x_u - x0
+        s_pred = s0 + hh * ds
+        x_pred = x0 + hh[:, None] * dx
+        s_pred[real] = s_pred[real].real
+        x_pred[real] = x_pred[real].real
+        s_c, x_c, _, conv, iters = _newton(op, s_pred, x_pred, one, new, c, opt.path_tol, opt.max_newton)
+        s_c[real] = s_c[real].real
+        x_c[real] = x_c[real].real
+        moved_s = np.abs(s_pred - s0)
+        moved_x = np.linalg.norm(x_pred - x0, axis=1)
+        ok = conv & ok_u & np.isfinite(s_c)
+        ok &= np.abs(s_c - s_pred) <= opt.corrector_ratio * moved_s + 1e-9 * np.abs(s0)
+        ok &= (np.linalg.norm(x_c - x_pred, axis=1)
+               <= opt.corrector_ratio * moved_x + 1e-7 * np.linalg.norm(x0, axis=1))
+        ok &= _mac(x_c, x0) >= opt.min_mac
+        ok &= real | (s_c.imag > 1e-9 * np.abs(s_c))
+        acc = a[ok]
+        roots.s[acc], roots.x[acc], roots.pos[acc] = s_c[ok], x_c[ok], new[ok]
+        grow = np.where(iters[ok] <= 3, 2, np.where(iters[ok] <= 5, 1, 0))
+        roots.h[acc] = np.clip(hh[ok] * grow // np.where(grow == 0, 2, 1), 1, U)
+        roots.state[acc[roots.pos[acc] == roots.goal[acc]]] = _DONE
+        rej = a[~ok]
+        roots.h[rej] = np.maximum(hh[~ok] // 4, 1)
+        stuck = np.nonzero(~ok & (hh == 1))[0]
+        before = len(roots)
+        for j in stuck:
+            _recover(grid, roots, int(a[j]), int(new[j]), complex(ds[j]), opt)
+        if record is not None:
+            moved = np.concatenate([acc, a[stuck], np.arange(before, len(roots))]).astype(int)
+            moved = moved[(roots.pos[moved] % U == 0) & ((roots.state[moved] == _LIVE) | (roots.state[moved] == _DONE))]
+            record(roots, np.unique(moved))
+    for i in np.nonzero(roots.state == _LIVE)[0]:
+        roots.state[i] = _FAILED
+        roots.note[i] = f"no convergence after {opt.max_steps} steps"
+
+
+def _recover(grid: _Grid, roots: _Roots, i: int, new: int, ds: complex, opt: TrackingOptions):
+    """Root ``i`` failed a step of one sub-step to ``new``: a meeting on the real axis, the branch cut, or a failure."""
+    op = grid.op
+    s, x = complex(roots.s[i]), roots.x[i]
+    near_axis = abs(s.imag) < opt.axis_ratio * abs(s) and s.real < 0
+    if not roots.real[i] and not op.real:
+        roots.state[i] = _CUT if near_axis else _FAILED
+        roots.note[i] = (f"reached the branch cut of s^alpha near s = {s:.6g}" if near_axis
+                         else f"continuation step collapsed at s = {s:.6g}")
+        return
+    if not op.real:  # pragma: no cover - real roots only exist for real operators
+        roots.state[i] = _FAILED
+        return
+    if not roots.real[i] and not near_axis:
+        roots.state[i] = _FAILED
+        roots.note[i] = f"continuation step collapsed at s = {s:.6g} (near {grid.sub[new]:.6g} °C)"
+        return
+    if roots.real[i]:
+        centre = s.real + ds.real
+        widths = [2.0 * abs(ds), 8.0 * abs(ds), 0.5 * abs(ds), 32.0 * abs(ds)]
+    else:
+        centre = s.real
+        widths = [2.0 * abs(s.imag), 8.0 * abs(s.imag), 0.5 * abs(s.imag)]
+    floor = 1e-7 * abs(s)
+    b = _realified(x[None, :])[0]
+    for w in widths:
+        found = _roots_near(grid, centre, max(w, floor), b, new, x, bool(roots.real[i]), opt)
+        if found is not None:
+            break
+    else:
+        roots.state[i] = _FAILED
+        roots.note[i] = f"continuation step collapsed at s = {s:.6g} (near {grid.sub[new]:.6g} °C)"
+        return
+    kind, pts = found
+    if kind == "complex":  # a real root met another one: a complex pair from here on
+        roots.s[i], roots.x[i], roots.real[i], roots.met[i] = pts[0][0], pts[0][1], False, True
+    elif roots.real[i]:
+        roots.s[i], roots.x[i] = pts[0]
+    else:  # the pair met on the real axis: two real roots, the one of smaller magnitude kept in row i
+        (ra, xa), (rb, xb) = sorted(pts, key=lambda item: abs(item[0]))
+        roots.s[i], roots.x[i], roots.real[i], roots.met[i] = ra, xa, True, True
+        roots.spawn(i, rb, xb, new)
+        if new == roots.goal[i]:
+            roots.state[-1] = _DONE
+    roots.pos[i], roots.h[i] = new, 1
+    roots.state[i] = _DONE if new == roots.goal[i] else _LIVE
+
+
+def _roots_near(grid, centre, w, b, p, x_old, was_real, opt):
+    """The roots at sub-temperature ``p`` next to a meeting point on the real axis.
+
+    A quadratic through ``g(x) = 1/(bᵀT(x)⁻¹b)`` at ``centre − w, centre,
+    centre + w`` gives two real roots or a conjugate pair; each is refined by
+    Newton's method.  Returns ``("real", [(r, x), …])`` (for a root that was
+    real: the one continuing it; for a complex one: both) or
+    ``("complex", [(s, x)])``, or None when the fit does not lead to roots
+    near ``centre``.
+    """
+    op = grid.op
+    xs = centre + w * np.array([-1.0, 0.0, 1.0])
+    vec = np.tile(b, (3, 1))
+    z, ok = _solve_each(op, xs.astype(complex), np.full(3, p), vec)
+    if not ok.all():
+        return None
+    g = (1.0 / np.einsum("bi,bi->b", np.conj(vec), z)).real
+    A = (g[2] - 2.0 * g[1] + g[0]) / (2.0 * w * w)
+    B = (g[2] - g[0]) / (2.0 * w)
+    if not np.isfinite([A, B]).all() or A == 0.0:
+        return None
+    disc = B * B - 4.0 * A * g[1]
+    if disc >= 0:
+        u = np.array([(-B + math.sqrt(disc)) / (2 * A), (-B - math.sqrt(disc)) / (2 * A)])
+        guesses = centre + u
+        gap = abs(u[0] - u[1])
+        if was_real:  # the continuation of a real root: the guess nearest to where it was heading
+            guesses = guesses[np.argsort(np.abs(guesses - centre))][:1]
+        start = np.tile(b, (len(guesses), 1))
+        r, xr, _, conv, _ = _newton(op, guesses.astype(complex), start, np.ones(len(guesses)),
+                                    np.full(len(guesses), p), _normaliser(start), opt.path_tol, opt.max_newton)
+        r, xr = r.real, xr.real.astype(complex)
+        good = conv & (np.abs(r - guesses) <= 0.5 * max(gap, 1e-12 * abs(centre)) + 0.25 * w)
+        good &= _mac(xr, start) >= opt.min_mac
+        if not good.all() or (len(r) == 2 and abs(r[0] - r[1]) <= 1e-9 * abs(centre)):
+            return None
+        return "real", [(complex(r[j]), xr[j]) for j in range(len(r))]
+    guess = complex(centre - B / (2 * A), math.sqrt(-disc) / (2 * abs(A)))
+    start = x_old[None, :]
+    sc, xc, _, conv, _ = _newton(op, np.array([guess]), start, np.ones(1), np.array([p]), _normaliser(start),
+                                 opt.path_tol, opt.max_newton)
+    sc = complex(sc[0])
+    if not conv[0] or sc.imag <= 1e-9 * abs(sc) or abs(sc - guess) > 0.5 * guess.imag + 0.25 * w:
+        return None
+    if _mac(xc, start)[0] < opt.min_mac:
+        return None
+    return "complex", [(sc, xc[0])]
+
+
+def _polish(grid: _Grid, roots: _Roots, rows, opt: TrackingOptions):
+    """Newton's method to ``final_tol`` for the roots ``rows`` at their positions (in place)."""
+    rows = np.asarray(rows, dtype=int)
+    if not len(rows):
+        return
+    s, x = roots.s[rows], roots.x[rows]
+    s_p, x_p, _, conv, _ = _newton(grid.op, s, x, np.ones(len(rows)), roots.pos[rows], _normaliser(x),
+                                   opt.final_tol, 4)
+    real = roots.real[rows]
+    s_p[real], x_p[real] = s_p[real].real, x_p[real].real
+    use = conv & (np.abs(s_p - s) <= 1e-6 * np.abs(s))  # unless polishing went astray
+    roots.s[rows[use]], roots.x[rows[use]] = s_p[use], x_p[use]
+
+
+# -- where modes_at's labels change branch -------------------------------------------------------------------
+
+
+def _is_cut(mode: Mode) -> bool:
+    """A mode whose homotopy branch ran into the branch cut: flagged overdamped, no real roots, no eigenvalue."""
+    return bool(mode.overdamped) and not mode.real_roots
+
+
+def _mode_roots(mode: Mode):
+    """The roots of a mode's pair that are followed: ``[(s, structural vector, real)]``."""
+    if mode.overdamped:
+        r1, r2 = mode.real_roots
+        return [(complex(r1), mode.vector, True), (complex(r2), mode.vector, True)]
+    return [(complex(mode.eigenvalue), mode.vector, False)]
+
+
+def _start(grid: _Grid, items, opt: TrackingOptions) -> _Roots:
+    """Roots to follow from ``items`` = ``[(s, structural vector, real, pos, goal, owner)]``."""
+    s = np.array([it[0] for it in items], dtype=complex)
+    q = np.array([it[1] for it in items], dtype=complex).reshape(len(items), grid.n)
+    pos = np.array([it[3] for it in items], dtype=int)
+    s, x = _augmented(grid, s, pos, q, opt)
+    return _Roots(s, x, [it[2] for it in items], pos, [it[4] for it in items], [it[5] for it in items])
+
+
+def _end_roots(roots: _Roots, rows):
+    """The distinct roots among ``rows`` (duplicates: both roots of a pair that met and went on complex)."""
+    out = []
+    for r in rows:
+        s = roots.s[r]
+        if any(roots.real[r] == roots.real[o] and abs(s - roots.s[o]) <= 1e-8 * abs(s) for o in out):
+            continue
+        out.append(r)
+    return out
+
+
+def _outcome(grid: _Grid, roots: _Roots, rows, target: Mode, backward: bool, opt: TrackingOptions):
+    """``(status, continued)`` of one mode over one interval from its followed roots ``rows``."""
+    nan = complex(math.nan, math.nan)
+    states = roots.state[rows]
+    if np.any(states == _FAILED) or np.any(states == _LIVE):
+        return UNRESOLVED, nan
+    if np.any(states == _CUT):
+        # the branch left the principal sheet in the interval: the same as a label that ran into the cut
+        same = np.all(states == _CUT) and (backward or _is_cut(target))
+        return (SAME if same else SWITCH), nan
+    if backward:  # the label had no eigenvalue at T_{k-1}, but this branch had one there
+        return SWITCH, nan
+    ends = _end_roots(roots, rows)
+    real = [r for r in ends if roots.real[r]]
+    cplx = [r for r in ends if not roots.real[r]]
+    rel = lambda a, b: abs(a - b) <= opt.match_tol * abs(b)
+    if len(cplx) == 1 and not real:
+        r = cplx[0]
+        continued = complex(roots.s[r])
+        if target.overdamped:
+            return SWITCH, continued
+        mac = _mac(roots.x[r:r + 1, :grid.n], np.asarray(target.vector, dtype=complex)[None, :])[0]
+        same = rel(continued, complex(target.eigenvalue)) and mac >= opt.match_mac
+        return (SAME if same else SWITCH), continued
+    if len(real) == 2 and not cplx:
+        pair = sorted((roots.s[r].real for r in real), key=abs)
+        continued = complex(pair[0])
+        if not target.real_roots:
+            return SWITCH, continued
+        same = all(rel(a, b) for a, b in zip(pair, target.real_roots))
+        return (SAME if same else SWITCH), continued
+    # the pair's roots went separate ways (one met a root of another pair): no longer one mode
+    first = next((r for r in ends if roots.first[r]), ends[0])
+    return SWITCH, complex(roots.s[first])
+
+
+def branch_links(model, temperatures, results, options: TrackingOptions | None = None) -> BranchLinks:
+    """Where the labels of :func:`vedamp.modes_at` change branch between neighbouring grid points.
+
+    For each ``k ≥ 1`` and each mode *i*, mode *i*'s pair of roots at
+    ``temperatures[k-1]`` is continued along temperature to
+    ``temperatures[k]`` (see the module docstring) and compared with mode
+    *i* at ``temperatures[k]``.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float
+        °C, in sweep order (any order; neighbours are compared).
+    results : sequence of ModalResult
+        What ``modes_at(model, temperatures, lowest=K)`` returned (K modes each).
+    options : TrackingOptions, optional
+
+    Returns
+    -------
+    BranchLinks
+
+    Notes
+    -----
+    Mode *i* at ``T_k`` is the continuation of mode *i* at ``T_{k-1}`` ("same") when:
+
+    - complex at both: the continued root equals mode *i*'s eigenvalue to
+      ``match_tol`` (relative) and their structural vectors have a MAC of at
+      least ``match_mac``;
+    - overdamped at ``T_k`` (two real roots, ``Mode.real_roots``): the
+      continued pair is two real roots and they equal mode *i*'s to
+      ``match_tol``.  A complex pair that reaches the real axis inside the
+      interval and splits there into mode *i*'s real roots is the same branch
+      meeting the axis: not a switch; likewise two real roots meeting and
+      going on as mode *i*'s complex pair.  A pair whose real roots part
+      (one meets a root of another pair) is a switch;
+    - branch cut (α < 1; mode flagged overdamped with a ``reason`` and no
+      eigenvalue): at both points, not a switch (neither has an eigenvalue
+      to compare); at ``T_k`` only, not a switch if mode *i*'s root at
+      ``T_{k-1}`` reaches the cut inside the interval; at ``T_{k-1}`` only,
+      mode *i* at ``T_k`` is continued backwards and it is not a switch if
+      it reaches the cut inside the interval.
+
+    A continuation that does not converge is ``"unresolved"`` (counted as a
+    switch by :attr:`BranchLinks.switched`: continuity is not vouched for).
+    """
+    opt = options or TrackingOptions()
+    temps = list(temperatures)
+    results = list(results)
+    if len(results) != len(temps):
+        raise ValueError(f"{len(temps)} temperatures but {len(results)} results")
+    P = len(temps)
+    K = len(results[0].modes) if results else 0
+    status = np.full((P, K), "", dtype=object)
+    continued = np.full((P, K), complex(math.nan, math.nan))
+    if P < 2 or K == 0:
+        return BranchLinks(tuple(float(t) for t in temps), status, continued)
+    if any(len(r.modes) != K for r in results):
+        raise ValueError("every result must hold the same number of modes")
+    grid = _grid(model, temps, opt)
+    U = grid.units
+    items, owners = [], {}
+    for k in range(1, P):
+        for i in range(K):
+            m0, m1 = results[k - 1].modes[i], results[k].modes[i]
+            o = k * K + i
+            if _is_cut(m0) and _is_cut(m1):
+                status[k, i] = SAME
+                continue
+            backward = _is_cut(m0)
+            src, pos, goal = (m1, k * U, (k - 1) * U) if backward else (m0, (k - 1) * U, k * U)
+            owners[o] = backward
+            items += [(s, q, real, pos, goal, o) for s, q, real in _mode_roots(src)]
+    if items:
+        roots = _start(grid, items, opt)
+        _follow(grid, roots, opt)
+        _polish(grid, roots, np.nonzero(roots.state == _DONE)[0], opt)
+        redo = _jumped(roots)
+        if redo:  # two roots arrived at one eigenvalue: one of them jumped; again with small steps
+            again = [it for it in items if it[5] in redo]
+            retry = _start(grid, again, opt)
+            retry.h[:] = max(U // 64, 1)
+            _follow(grid, retry, TrackingOptions(**{**opt.__dict__, "corrector_ratio": opt.corrector_ratio / 2}))
+            _polish(grid, retry, np.nonzero(retry.state == _DONE)[0], opt)
+            keep = ~np.isin(roots.owner, list(redo))
+            roots = _merge(roots, keep, retry)
+            for o in _jumped(roots):
+                for r in np.nonzero(roots.owner == o)[0]:
+                    roots.state[r] = _FAILED
+        by_owner: dict[int, list] = {}
+        for r, o in enumerate(roots.owner):
+            by_owner.setdefault(int(o), []).append(r)
+        for o, backward in owners.items():
+            k, i = divmod(o, K)
+            status[k, i], continued[k, i] = _outcome(grid, roots, by_owner[o], results[k].modes[i], backward, opt)
+    return BranchLinks(tuple(float(t) for t in temps), status, continued)
+
+
+def _jumped(roots: _Roots) -> set:
+    """Owners of roots that arrived where a root of another mode arrived, neither having met the real axis."""
+    done = np.nonzero((roots.state == _DONE) & ~roots.met)[0]
+    out = set()
+    if len(done) < 2:
+        return out
+    s, goal = roots.s[done], roots.goal[done]
+    close = (np.abs(s[:, None] - s[None, :]) <= 1e-8 * np.abs(s[:, None])) & (goal[:, None] == goal[None, :])
+    close &= roots.owner[done][:, None] != roots.owner[done][None, :]
+    for a, b in zip(*np.nonzero(close)):
+        out.update((int(roots.owner[done[a]]), int(roots.owner[done[b]])))
+    return out
+
+
+def _merge(roots: _Roots, keep, other: _Roots) -> _Roots:
+    """The rows ``keep`` of ``roots`` followed by all of ``other``."""
+    out = _Roots(np.concatenate([roots.s[keep], other.s]), np.vstack([roots.x[keep], other.x]),
+                 np.concatenate([roots.real[keep], other.real]), np.concatenate([roots.pos[keep], other.pos]),
+                 np.concatenate([roots.goal[keep], other.goal]), np.concatenate([roots.owner[keep], other.owner]))
+    out.state = np.concatenate([roots.state[keep], other.state])
+    out.met = np.concatenate([roots.met[keep], other.met])
+    out.first = np.concatenate([roots.first[keep], other.first])
+    out.note = [n for n, k in zip(roots.note, keep) if k] + list(other.note)
+    return out
+
+
+def branch_switches(model, temperatures, results, options: TrackingOptions | None = None) -> np.ndarray:
+    """Whether mode *i* at ``temperatures[k]`` is not the continuation, along temperature, of mode *i* at ``k − 1``.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float
+        °C.
+    results : sequence of ModalResult
+        ``modes_at(model, temperatures, lowest=K)``.
+    options : TrackingOptions, optional
+
+    Returns
+    -------
+    ndarray of bool, shape (P, K)
+        Row 0 is all False.  See :func:`branch_links` for the definition
+        (overdamped and branch-cut modes included); an unresolved
+        continuation counts as a switch.
+    """
+    return branch_links(model, temperatures, results, options).switched
