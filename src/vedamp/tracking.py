@@ -116,7 +116,7 @@ class TrackingOptions:
     levels: int = 10
     path_tol: float = 1e-10
     final_tol: float = 1e-14
-    max_newton: int = 8
+    max_newton: int = 6
     corrector_ratio: float = 0.25
     min_mac: float = 0.5
     match_tol: float = 1e-6
@@ -243,12 +243,17 @@ def _realified(x):
 
 
 class _Roots:
-    """The roots being followed, as arrays (one row per root; rows are appended when a pair splits)."""
+    """The roots being followed, as arrays (one row per root; rows are appended when a pair splits).
+
+    ``prev_pos``, ``prev_s``: the point before the current one on the same
+    branch (sub-index, possibly fractional, and root), NaN when there is
+    none; with the tangent it fixes the local model of :func:`_sqrt_model`.
+    """
 
     def __init__(self, s, x, real, pos, goal, owner):
         B = len(s)
         self.s = np.asarray(s, dtype=complex).copy()
-        self.x = np.asarray(x, dtype=complex).copy()
+        self.x = np.asarray(x, dtype=complex).reshape(B, -1).copy()
         self.real = np.asarray(real, dtype=bool).copy()
         self.pos = np.asarray(pos, dtype=int).copy()
         self.goal = np.asarray(goal, dtype=int).copy()
@@ -257,17 +262,21 @@ class _Roots:
         self.h = np.zeros(B, dtype=int)
         self.met = np.zeros(B, dtype=bool)      # went through a meeting on the real axis
         self.first = np.ones(B, dtype=bool)     # the root a pair's representative follows
+        self.prev_pos = np.full(B, np.nan)
+        self.prev_s = np.full(B, complex(np.nan, np.nan))
         self.note = [""] * B
 
     def __len__(self):
         return len(self.s)
 
-    def spawn(self, i, s, x, pos):
-        """Add the second real root of a pair that root ``i`` met on the real axis."""
+    def spawn(self, i, s, x, anchor=(np.nan, np.nan)):
+        """Add the second real root of the pair that root ``i`` (now at the first) has split into."""
         self.s = np.append(self.s, complex(s))
         self.x = np.vstack([self.x, x[None, :]])
-        for name, value in (("real", True), ("pos", pos), ("goal", self.goal[i]), ("owner", self.owner[i]),
-                            ("state", _LIVE), ("h", 1), ("met", True), ("first", False)):
+        values = (("real", True), ("pos", self.pos[i]), ("goal", self.goal[i]), ("owner", self.owner[i]),
+                  ("state", self.state[i]), ("h", self.h[i]), ("met", True), ("first", False),
+                  ("prev_pos", anchor[0]), ("prev_s", anchor[1]))
+        for name, value in values:
             setattr(self, name, np.append(getattr(self, name), value))
         self.note.append("")
 
@@ -278,65 +287,192 @@ def _next_stop(pos, goal, U):
     return np.where(up, np.minimum((pos // U + 1) * U, goal), np.maximum(((pos - 1) // U) * U, goal))
 
 
+def _sqrt_model(s, ds, prev_s, back):
+    """Fit ``s(τ) = a + b·√(τ* − τ)`` (τ in sub-steps along the motion) to a root's last two points and tangent.
+
+    Parameters
+    ----------
+    s, ds : ndarray of complex, shape (B,)
+        The root and its derivative per sub-step along the motion.
+    prev_s : ndarray of complex, shape (B,)
+        The root ``back`` sub-steps before (NaN: none).
+    back : ndarray, shape (B,)
+
+    Returns
+    -------
+    tau : ndarray of complex
+        ``τ* − τ``: sub-steps ahead to the square-root point (negative: behind;
+        infinite when the path is straight or there is no earlier point).
+    a : ndarray of complex
+        The model's root at that point.
+
+    Notes
+    -----
+    Two roots meeting (a double root) behave like ``a ± b√(τ* − τ)``; a
+    smooth path fits with ``|τ*|`` large and the model is then a
+    second-order predictor.  With ``Δ = s_prev − s`` and ``h = back``:
+    ``s − a = −Δ² / (2(Δ + s'h))`` and ``τ* − τ = −(s − a)/(2s')``.
+    """
+    delta = prev_s - s
+    den = delta + ds * back
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        u = -delta * delta / (2.0 * den)
+        tau = -u / (2.0 * ds)
+    bad = ~np.isfinite(tau) | ~np.isfinite(u) | (np.abs(tau) > 1e12)
+    tau = np.where(bad, complex(np.inf, 0.0), tau)
+    return tau, np.where(bad, s, s - u)
+
+
+def _effective_step(hh, tau):
+    """``φ`` with ``s(τ + hh) = s + s'·φ`` under the square-root model: ``2τ(1 − √(1 − hh/τ))`` (``hh`` at τ = ∞)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.sqrt(1.0 - hh / tau.astype(complex))
+    return 2.0 * hh / (1.0 + w)
+
+
 def _follow(grid: _Grid, roots: _Roots, opt: TrackingOptions, record=None):
     """Advance every live root to its goal (in place).
 
-    ``record(roots, rows)``, if given, is called after every round with the
-    rows that have just reached a grid point (and at the start for those on
-    one).
+    ``record(roots, rows)``, if given, is called at the start and after every
+    round with the rows that have just reached a grid point.
     """
     op, U = grid.op, grid.units
     roots.h[:] = np.where(roots.h > 0, roots.h, U)
     if record is not None:
-        record(roots, np.arange(len(roots)))
+        record(roots, np.nonzero(roots.pos % U == 0)[0])
     for _ in range(opt.max_steps):
         a = np.nonzero(roots.state == _LIVE)[0]
         if not len(a):
-            return
-        pos, goal = roots.pos[a], roots.goal[a]
-        step_dir = np.sign(goal - pos)
-        room = np.abs(_next_stop(pos, goal, U) - pos)
-        hh = np.minimum(roots.h[a], room)
-        new = pos + step_dir * hh
-        s0, x0, real = roots.s[a], roots.x[a], roots.real[a]
-        c = _normaliser(x0)
-        one = np.ones(len(a))
-        # tangent: one Newton step at the neighbouring sub-temperature (a finite difference over a sub-step)
-        s_u, x_u, _, ok_u, _ = _newton(op, s0, x0, one, pos + step_dir, c, 1.0, 1)
-        ds, dx = s_u - s0, x_u - x0
-        s_pred = s0 + hh * ds
-        x_pred = x0 + hh[:, None] * dx
-        s_pred[real] = s_pred[real].real
-        x_pred[real] = x_pred[real].real
-        s_c, x_c, _, conv, iters = _newton(op, s_pred, x_pred, one, new, c, opt.path_tol, opt.max_newton)
-        s_c[real] = s_c[real].real
-        x_c[real] = x_c[real].real
-        moved_s = np.abs(s_pred - s0)
-        moved_x = np.linalg.norm(x_pred - x0, axis=1)
-        ok = conv & ok_u & np.isfinite(s_c)
-        ok &= np.abs(s_c - s_pred) <= opt.corrector_ratio * moved_s + 1e-9 * np.abs(s0)
-        ok &= (np.linalg.norm(x_c - x_pred, axis=1)
-               <= opt.corrector_ratio * moved_x + 1e-7 * np.linalg.norm(x0, axis=1))
-        ok &= _mac(x_c, x0) >= opt.min_mac
-        ok &= real | (s_c.imag > 1e-9 * np.abs(s_c))
-        acc = a[ok]
-        roots.s[acc], roots.x[acc], roots.pos[acc] = s_c[ok], x_c[ok], new[ok]
-        grow = np.where(iters[ok] <= 3, 2, np.where(iters[ok] <= 5, 1, 0))
-        roots.h[acc] = np.clip(hh[ok] * grow // np.where(grow == 0, 2, 1), 1, U)
-        roots.state[acc[roots.pos[acc] == roots.goal[acc]]] = _DONE
-        rej = a[~ok]
-        roots.h[rej] = np.maximum(hh[~ok] // 4, 1)
-        stuck = np.nonzero(~ok & (hh == 1))[0]
+            break
         before = len(roots)
-        for j in stuck:
-            _recover(grid, roots, int(a[j]), int(new[j]), complex(ds[j]), opt)
+        pos = roots.pos[a]
+        step_dir = np.sign(roots.goal[a] - pos)
+        hh = np.minimum(roots.h[a], np.abs(_next_stop(pos, roots.goal[a], U) - pos))
+        s0, x0 = roots.s[a], roots.x[a]
+        # tangent: one Newton step at the neighbouring sub-temperature (a finite difference over a sub-step)
+        s_u, x_u, _, ok_u, _ = _newton(op, s0, x0, np.ones(len(a)), pos + step_dir, _normaliser(x0), 1.0, 1)
+        ds, dx = s_u - s0, x_u - x0
+        tau, centre = _sqrt_model(s0, ds, roots.prev_s[a], np.abs(pos - roots.prev_pos[a]))
+        cross = _crossing(op, tau, centre, s0, roots.real[a], hh) & ok_u
+        crossed = np.zeros(len(a), dtype=bool)
+        if cross.any():
+            crossed[cross] = _cross(grid, roots, a[cross], hh[cross], step_dir[cross], tau[cross], centre[cross],
+                                    opt)
+            # where the crossing failed, a plain step to short of the predicted meeting
+            short = cross & ~crossed
+            hh[short] = np.maximum(1, np.minimum(hh[short], np.floor(0.6 * tau[short].real))).astype(int)
+        plain = ~crossed
+        moved = a[crossed]
+        if plain.any():
+            moved = np.concatenate([moved, _step(grid, roots, a[plain], hh[plain], step_dir[plain], ds[plain],
+                                                 dx[plain], tau[plain], ok_u[plain], opt)])
         if record is not None:
-            moved = np.concatenate([acc, a[stuck], np.arange(before, len(roots))]).astype(int)
-            moved = moved[(roots.pos[moved] % U == 0) & ((roots.state[moved] == _LIVE) | (roots.state[moved] == _DONE))]
+            moved = np.concatenate([moved, np.arange(before, len(roots))]).astype(int)
+            moved = moved[(roots.pos[moved] % U == 0) & np.isin(roots.state[moved], (_LIVE, _DONE))]
             record(roots, np.unique(moved))
     for i in np.nonzero(roots.state == _LIVE)[0]:
         roots.state[i] = _FAILED
         roots.note[i] = f"no convergence after {opt.max_steps} steps"
+
+
+def _step(grid, roots, a, hh, step_dir, ds, dx, tau, ok_u, opt):
+    """One predictor–corrector step of the rows ``a``; returns the rows that moved."""
+    op, U = grid.op, grid.units
+    pos, real = roots.pos[a], roots.real[a]
+    s0, x0 = roots.s[a], roots.x[a]
+    new = pos + step_dir * hh
+    phi = _effective_step(hh, tau)
+    s_pred = s0 + phi * ds
+    x_pred = x0 + phi[:, None] * dx
+    s_pred[real] = s_pred[real].real
+    x_pred[real] = x_pred[real].real
+    s_c, x_c, _, conv, _ = _newton(op, s_pred, x_pred, np.ones(len(a)), new, _normaliser(x0), opt.path_tol,
+                                   opt.max_newton)
+    s_c[real] = s_c[real].real
+    x_c[real] = x_c[real].real
+    # the corrector's move against the predicted one: a jump to another branch would need that branch
+    # within this fraction of the predicted move of the prediction
+    tol_s = opt.corrector_ratio * np.abs(s_pred - s0) + 1e-9 * np.abs(s0)
+    tol_x = opt.corrector_ratio * np.linalg.norm(x_pred - x0, axis=1) + 1e-7 * np.linalg.norm(x0, axis=1)
+    with np.errstate(invalid="ignore", over="ignore"):
+        ratio = np.maximum(np.abs(s_c - s_pred) / tol_s, np.linalg.norm(x_c - x_pred, axis=1) / tol_x)
+    ratio = np.where(np.isfinite(ratio), ratio, np.inf)
+    ok = conv & ok_u & (ratio <= 1.0) & np.isfinite(phi)
+    ok &= _mac(x_c, x0) >= opt.min_mac
+    ok &= real | (s_c.imag > 1e-9 * np.abs(s_c))
+    acc = a[ok]
+    roots.prev_pos[acc], roots.prev_s[acc] = pos[ok], s0[ok]
+    roots.s[acc], roots.x[acc], roots.pos[acc] = s_c[ok], x_c[ok], new[ok]
+    with np.errstate(divide="ignore"):
+        factor = np.where(conv, np.clip(0.7 / ratio, 0.125, 4.0), 0.25)
+    roots.h[a] = np.clip((hh * factor).astype(int), 1, U)
+    roots.state[acc[roots.pos[acc] == roots.goal[acc]]] = _DONE
+    stuck = np.nonzero(~ok & (hh == 1))[0]
+    for j in stuck:
+        _recover(grid, roots, int(a[j]), int(new[j]), complex(ds[j]), opt)
+    return np.concatenate([acc, a[stuck]])
+
+
+def _crossing(op, tau, centre, s, real, hh):
+    """Rows whose square-root model puts a meeting on the real axis inside this step (real operators only)."""
+    if not op.real:
+        return np.zeros(len(s), dtype=bool)
+    u = s - centre
+    with np.errstate(invalid="ignore"):
+        ahead = np.isfinite(tau) & (tau.real > 0) & (tau.real < hh) & (np.abs(tau.imag) <= 0.2 * tau.real)
+        on_axis = np.abs(centre.imag) <= 0.2 * np.abs(u)
+        # a complex root comes down to the axis (u imaginary); two real roots come together (u real)
+        shape = np.where(real, True, np.abs(u.real) <= 0.3 * np.abs(u))
+    return ahead & on_axis & shape & (np.abs(u) > 0)
+
+
+def _cross(grid, roots, a, hh, step_dir, tau, centre, opt):
+    """Step the rows ``a`` across a meeting on the real axis that their square-root model predicts.
+
+    A complex root at ``a + u`` (``u`` imaginary) becomes the two real roots
+    ``a ± |u|√(δ/τ − 1)`` after ``δ > τ`` sub-steps; two real roots become
+    ``a ± i|u|√(δ/τ − 1)``.  Each guess is refined by Newton's method and must
+    stay within a third of the predicted half-gap ``|u|√(δ/τ − 1)``.
+
+    Returns
+    -------
+    ndarray of bool, shape (len(a),)
+        Which rows crossed (updated in place, a pair's second real root appended).
+    """
+    op = grid.op
+    tr = tau.real
+    delta = np.minimum(hh, np.maximum(np.ceil(2.0 * tr), 1)).astype(int)
+    new = roots.pos[a] + step_dir * delta
+    half = np.abs(roots.s[a] - centre) * np.sqrt(np.maximum(delta / tr - 1.0, 0.0))
+    real = roots.real[a]
+    # one guess (complex, upper half plane) for a real root; two (real) for a complex one
+    rows = np.concatenate([np.arange(len(a)), np.nonzero(~real)[0]])
+    sign = np.concatenate([np.where(real, 1.0, -1.0), np.ones(int((~real).sum()))])
+    guesses = np.where(real[rows], centre[rows].real + 1j * half[rows], centre[rows].real + sign * half[rows])
+    start = roots.x[a][rows]
+    start[~real[rows]] = _realified(start[~real[rows]])
+    r, xr, _, conv, _ = _newton(op, guesses, start, np.ones(len(rows)), new[rows], _normaliser(start),
+                                opt.path_tol, opt.max_newton)
+    r[~real[rows]] = r[~real[rows]].real
+    xr[~real[rows]] = xr[~real[rows]].real
+    good = conv & (np.abs(r - guesses) <= half[rows] / 3.0) & (_mac(xr, start) >= opt.min_mac)
+    good &= ~real[rows] | (r.imag > 1e-9 * np.abs(r))
+    ok = np.ones(len(a), dtype=bool)
+    np.logical_and.at(ok, rows, good)
+    for j in np.nonzero(ok)[0]:
+        i = a[j]
+        mine = np.nonzero(rows == j)[0]
+        mine = mine[np.argsort(np.abs(r[mine]))]
+        anchor = (roots.pos[i] + step_dir[j] * tr[j], complex(centre[j].real, 0.0))
+        roots.s[i], roots.x[i] = r[mine[0]], xr[mine[0]]
+        roots.real[i] = not roots.real[i]
+        roots.met[i] = True
+        roots.pos[i], roots.h[i] = new[j], max(1, int(delta[j]))
+        roots.prev_pos[i], roots.prev_s[i] = anchor
+        roots.state[i] = _DONE if new[j] == roots.goal[i] else _LIVE
+        if len(mine) == 2:
+            roots.spawn(i, r[mine[1]], xr[mine[1]], anchor)
+    return ok
 
 
 def _recover(grid: _Grid, roots: _Roots, i: int, new: int, ds: complex, opt: TrackingOptions):
@@ -380,11 +516,11 @@ def _recover(grid: _Grid, roots: _Roots, i: int, new: int, ds: complex, opt: Tra
     else:  # the pair met on the real axis: two real roots, the one of smaller magnitude kept in row i
         (ra, xa), (rb, xb) = sorted(pts, key=lambda item: abs(item[0]))
         roots.s[i], roots.x[i], roots.real[i], roots.met[i] = ra, xa, True, True
-        roots.spawn(i, rb, xb, new)
-        if new == roots.goal[i]:
-            roots.state[-1] = _DONE
     roots.pos[i], roots.h[i] = new, 1
+    roots.prev_pos[i], roots.prev_s[i] = np.nan, np.nan
     roots.state[i] = _DONE if new == roots.goal[i] else _LIVE
+    if kind == "real" and len(pts) == 2:
+        roots.spawn(i, rb, xb)
 
 
 def _roots_near(grid, centre, w, b, p, x_old, was_real, opt):
