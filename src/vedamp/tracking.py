@@ -201,7 +201,7 @@ def _solve_each(op, s, p, rhs):
 
 
 def _augmented(grid: _Grid, s, p, q_struct, opt: TrackingOptions):
-    """Full eigenvectors (structural and internal DOFs) of known eigenvalues, polished by Newton.
+    """Full eigenvectors (structural and internal DOFs) of known eigenvalues, by one step of inverse iteration.
 
     Parameters
     ----------
@@ -215,18 +215,29 @@ def _augmented(grid: _Grid, s, p, q_struct, opt: TrackingOptions):
     Returns
     -------
     s, x : ndarray, shapes (B,), (B, N)
+        The eigenvalues as given and their vectors, largest entry 1 (real
+        for real ``s``).
     """
     op = grid.op
     b = np.zeros((len(s), op.size), dtype=complex)
     b[:, :grid.n] = q_struct
     x, ok = _solve_each(op, s, p, b)
+    for shift in (1e-12, 1e-9):  # exactly singular in floating point: a point next to the eigenvalue
+        if ok.all():
+            break
+        bad = np.nonzero(~ok)[0]
+        near = s[bad] * (1.0 + shift * np.where(s[bad].imag == 0, 1.0, 1j))
+        x[bad], ok[bad] = _solve_each(op, near, p[bad], b[bad])
     x = np.where(ok[:, None], x, b)
     x = x / np.max(np.abs(x), axis=1, keepdims=True)
     real = np.abs(s.imag) == 0
     x[real] = _realified(x[real])
-    s_p, x_p, _, conv, _ = _newton(op, s, x, np.ones(len(s)), p, _normaliser(x), opt.final_tol, 6)
-    use = conv & (np.abs(s_p - s) <= 1e-8 * np.abs(s))
-    s, x = np.where(use, s_p, s), np.where(use[:, None], x_p, x)
+    if not ok.all():  # no vector from inverse iteration: Newton's method from the structural part
+        bad = np.nonzero(~ok)[0]
+        s_p, x_p, _, conv, _ = _newton(op, s[bad], x[bad], np.ones(len(bad)), p[bad], _normaliser(x[bad]),
+                                       opt.final_tol, 10)
+        use = conv & (np.abs(s_p - s[bad]) <= 1e-8 * np.abs(s[bad]))
+        x[bad[use]] = x_p[use]
     return s, x
 
 
@@ -590,25 +601,32 @@ def _polish(grid: _Grid, roots: _Roots, rows, opt: TrackingOptions):
 
 
 def _is_cut(mode: Mode) -> bool:
-    """A mode whose homotopy branch ran into the branch cut: flagged overdamped, no real roots, no eigenvalue."""
-    return bool(mode.overdamped) and not mode.real_roots
+    """A mode whose branch ran into the branch cut: flagged overdamped, no real roots, no residual (no eigenvalue)."""
+    return bool(mode.overdamped) and not mode.real_roots and mode.residual is None
 
 
 def _mode_roots(mode: Mode):
-    """The roots of a mode's pair that are followed: ``[(s, structural vector, real)]``."""
+    """The roots of a mode's pair that are followed: ``[(s, structural vector, real, representative)]``.
+
+    The representative is the root vedamp reports (for a real pair the one
+    of smaller magnitude); the vector given for the other real root is the
+    first one's (inverse iteration at the root finds its own).
+    """
     if mode.overdamped:
         r1, r2 = mode.real_roots
-        return [(complex(r1), mode.vector, True), (complex(r2), mode.vector, True)]
-    return [(complex(mode.eigenvalue), mode.vector, False)]
+        return [(complex(r1), mode.vector, True, True), (complex(r2), mode.vector, True, False)]
+    return [(complex(mode.eigenvalue), mode.vector, False, True)]
 
 
 def _start(grid: _Grid, items, opt: TrackingOptions) -> _Roots:
-    """Roots to follow from ``items`` = ``[(s, structural vector, real, pos, goal, owner)]``."""
+    """Roots to follow from ``items`` = ``[(s, structural vector, real, representative, pos, goal, owner)]``."""
     s = np.array([it[0] for it in items], dtype=complex)
     q = np.array([it[1] for it in items], dtype=complex).reshape(len(items), grid.n)
-    pos = np.array([it[3] for it in items], dtype=int)
+    pos = np.array([it[4] for it in items], dtype=int)
     s, x = _augmented(grid, s, pos, q, opt)
-    return _Roots(s, x, [it[2] for it in items], pos, [it[4] for it in items], [it[5] for it in items])
+    roots = _Roots(s, x, [it[2] for it in items], pos, [it[5] for it in items], [it[6] for it in items])
+    roots.first[:] = [it[3] for it in items]
+    return roots
 
 
 def _end_roots(roots: _Roots, rows):
@@ -622,8 +640,11 @@ def _end_roots(roots: _Roots, rows):
     return out
 
 
-def _outcome(grid: _Grid, roots: _Roots, rows, target: Mode, backward: bool, opt: TrackingOptions):
-    """``(status, continued)`` of one mode over one interval from its followed roots ``rows``."""
+def _outcome(roots: _Roots, rows, target: Mode, backward: bool, mac, opt: TrackingOptions):
+    """``(status, continued)`` of one mode over one interval from its followed roots ``rows``.
+
+    ``mac[r]`` is the MAC of root ``r``'s structural vector with ``target``'s.
+    """
     nan = complex(math.nan, math.nan)
     states = roots.state[rows]
     if np.any(states == _FAILED) or np.any(states == _LIVE):
@@ -643,8 +664,7 @@ def _outcome(grid: _Grid, roots: _Roots, rows, target: Mode, backward: bool, opt
         continued = complex(roots.s[r])
         if target.overdamped:
             return SWITCH, continued
-        mac = _mac(roots.x[r:r + 1, :grid.n], np.asarray(target.vector, dtype=complex)[None, :])[0]
-        same = rel(continued, complex(target.eigenvalue)) and mac >= opt.match_mac
+        same = rel(continued, complex(target.eigenvalue)) and mac[r] >= opt.match_mac
         return (SAME if same else SWITCH), continued
     if len(real) == 2 and not cplx:
         pair = sorted((roots.s[r].real for r in real), key=abs)
@@ -729,29 +749,43 @@ def branch_links(model, temperatures, results, options: TrackingOptions | None =
             backward = _is_cut(m0)
             src, pos, goal = (m1, k * U, (k - 1) * U) if backward else (m0, (k - 1) * U, k * U)
             owners[o] = backward
-            items += [(s, q, real, pos, goal, o) for s, q, real in _mode_roots(src)]
+            items += [(*root, pos, goal, o) for root in _mode_roots(src)]
     if items:
         roots = _start(grid, items, opt)
         _follow(grid, roots, opt)
-        _polish(grid, roots, np.nonzero(roots.state == _DONE)[0], opt)
         redo = _jumped(roots)
         if redo:  # two roots arrived at one eigenvalue: one of them jumped; again with small steps
-            again = [it for it in items if it[5] in redo]
+            again = [it for it in items if it[6] in redo]
             retry = _start(grid, again, opt)
             retry.h[:] = max(U // 64, 1)
             _follow(grid, retry, TrackingOptions(**{**opt.__dict__, "corrector_ratio": opt.corrector_ratio / 2}))
-            _polish(grid, retry, np.nonzero(retry.state == _DONE)[0], opt)
-            keep = ~np.isin(roots.owner, list(redo))
-            roots = _merge(roots, keep, retry)
+            roots = _merge(roots, ~np.isin(roots.owner, list(redo)), retry)
             for o in _jumped(roots):
-                for r in np.nonzero(roots.owner == o)[0]:
-                    roots.state[r] = _FAILED
-        by_owner: dict[int, list] = {}
-        for r, o in enumerate(roots.owner):
-            by_owner.setdefault(int(o), []).append(r)
-        for o, backward in owners.items():
+                roots.state[roots.owner == o] = _FAILED
+        k_of, i_of = np.divmod(roots.owner, K)
+        targets = np.array([results[k].modes[i].vector for k, i in zip(k_of, i_of)], dtype=complex)
+        mac = _mac(roots.x[:, :grid.n], targets)
+        order = np.argsort(roots.owner, kind="stable")
+        bounds = np.searchsorted(roots.owner[order], list(owners))
+        for (o, backward), lo in zip(owners.items(), bounds):
+            rows = order[lo:lo + 1]
+            if (lo + 1 == len(order) or roots.owner[order[lo + 1]] != o) and roots.state[rows[0]] == _DONE \
+                    and not roots.real[rows[0]] and not backward:
+                # the common case: one complex root, arrived
+                r = rows[0]
+                k, i = divmod(o, K)
+                target = results[k].modes[i]
+                s = complex(roots.s[r])
+                same = (not target.overdamped and abs(s - target.eigenvalue) <= opt.match_tol * abs(target.eigenvalue)
+                        and mac[r] >= opt.match_mac)
+                status[k, i], continued[k, i] = (SAME if same else SWITCH), s
+                continue
+            hi = lo
+            while hi < len(order) and roots.owner[order[hi]] == o:
+                hi += 1
             k, i = divmod(o, K)
-            status[k, i], continued[k, i] = _outcome(grid, roots, by_owner[o], results[k].modes[i], backward, opt)
+            status[k, i], continued[k, i] = _outcome(roots, list(order[lo:hi]), results[k].modes[i], backward, mac,
+                                                     opt)
     return BranchLinks(tuple(float(t) for t in temps), status, continued)
 
 
@@ -761,11 +795,16 @@ def _jumped(roots: _Roots) -> set:
     out = set()
     if len(done) < 2:
         return out
-    s, goal = roots.s[done], roots.goal[done]
-    close = (np.abs(s[:, None] - s[None, :]) <= 1e-8 * np.abs(s[:, None])) & (goal[:, None] == goal[None, :])
-    close &= roots.owner[done][:, None] != roots.owner[done][None, :]
-    for a, b in zip(*np.nonzero(close)):
-        out.update((int(roots.owner[done[a]]), int(roots.owner[done[b]])))
+    done = done[np.lexsort((roots.s[done].real, roots.goal[done]))]
+    s, goal, owner = roots.s[done], roots.goal[done], roots.owner[done]
+    # two roots a relative 1e-8 apart have real parts at most that far apart: compare neighbours in that order
+    for shift in range(1, len(done)):
+        near = (goal[shift:] == goal[:-shift]) & (np.abs(s[shift:].real - s[:-shift].real) <= 1e-8 * np.abs(s[:-shift]))
+        if not near.any():
+            break
+        hit = near & (np.abs(s[shift:] - s[:-shift]) <= 1e-8 * np.abs(s[:-shift])) & (owner[shift:] != owner[:-shift])
+        for j in np.nonzero(hit)[0]:
+            out.update((int(owner[j]), int(owner[j + shift])))
     return out
 
 
@@ -801,3 +840,204 @@ def branch_switches(model, temperatures, results, options: TrackingOptions | Non
         continuation counts as a switch.
     """
     return branch_links(model, temperatures, results, options).switched
+
+
+# -- modes tracked along temperature ---------------------------------------------------------------------------
+
+
+def _unit(v):
+    """``v`` scaled so that its largest entry is 1 (as ``Mode.vector``)."""
+    k = int(np.argmax(np.abs(v)))
+    return v / v[k] if v[k] != 0 else v
+
+
+def track_modes(model, temperatures, lowest: int | None = None,
+                options: TrackingOptions | None = None) -> list[ModalResult]:
+    """Modes followed continuously along temperature from the first grid point.
+
+    Tracked mode *i* at ``temperatures[0]`` is mode *i* of
+    :func:`vedamp.modes_at` there; at every later grid point it is the
+    continuation, along temperature, of tracked mode *i* at the point before
+    (see the module docstring).  Unlike ``modes_at``'s labels, a tracked
+    mode never hands over to another branch, but it may end up far from the
+    undamped mode it is numbered after, and its values depend on where the
+    grid starts.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float
+        °C, in sweep order; the path runs through them in this order.
+    lowest : int, optional
+        Track the modes continued from the ``lowest`` lowest undamped modes
+        (all ``n`` by default), as for :func:`vedamp.modes_at`.
+    options : TrackingOptions, optional
+
+    Returns
+    -------
+    list of ModalResult
+        One per temperature, with the fields of ``modes_at``'s: per mode the
+        eigenvalue, vector, ω, γ, ``overdamped``, residual (the scaled
+        residual of :func:`vedamp.modal.reduced_residuals`), ``real_roots``
+        and ``reason``; ``sum_of_drifts`` is ``S_m`` at the tracked ``ω_1``.
+
+    Notes
+    -----
+    A tracked pair that meets the real axis goes on as two real roots
+    (overdamped, ``ω = √(r1 r2)``, ``γ = −(r1 + r2)/(2ω)``, as in
+    ``modes_at``) and may later become complex again.  If the two real roots
+    part (one meets a root of another pair and goes on complex with it), the
+    tracked mode follows the root vedamp reported (the one of smaller
+    magnitude when the pair split): a complex root as usual, a lone real
+    root ``r`` with ``ω = |r|``, ``γ = 1``; ``reason`` says so.  For α < 1 a
+    branch that reaches the branch cut of ``s^α`` has left the principal
+    sheet: from there on the mode is flagged overdamped with a ``reason`` and
+    no residual, ``eigenvalue = (Re s, 0)`` at the cut.  A mode that has no
+    eigenvalue at the first temperature (``modes_at`` flags it so) is not
+    tracked: it is repeated as given there, with its ``reason``.
+
+    Raises
+    ------
+    ConvergenceError
+        A branch could not be followed; the message names the mode and the
+        temperatures.
+    """
+    opt = options or TrackingOptions()
+    temps = [float(t) for t in temperatures]
+    mode_count(model, lowest)
+    first = modes_at(model, temps[:1], lowest=lowest)[0]
+    P, K = len(temps), len(first.modes)
+    if P == 1:
+        return [first]
+    grid = _grid(model, temps, opt)
+    U = grid.units
+    items = [(*root, 0, (P - 1) * U, i) for i, md in enumerate(first.modes) if not _is_cut(md)
+             for root in _mode_roots(md)]
+    seen: dict[tuple, tuple] = {}
+
+    def record(roots, rows):
+        for r in rows:
+            seen[(int(roots.pos[r]) // U, int(r))] = (complex(roots.s[r]), roots.x[r].copy(), bool(roots.real[r]))
+
+    roots = _start(grid, items, opt)
+    _follow(grid, roots, opt, record)
+    for r in np.nonzero(roots.state == _FAILED)[0]:
+        i = int(roots.owner[r])
+        k = int(roots.pos[r]) // U
+        raise ConvergenceError(f"mode {i + 1}: tracking along temperature failed between {temps[k]:g} and "
+                               f"{temps[min(k + 1, P - 1)]:g} °C: {roots.note[r]}", mode=i + 1,
+                               last=(complex(roots.s[r]), roots.x[r], float(grid.sub[roots.pos[r]])))
+    _polish_records(grid, seen, opt)
+    table = [[_tracked_mode(grid, roots, seen, first.modes[i], k, i) for i in range(K)] for k in range(P)]
+    return _results(model, temps, table, first)
+
+
+def _polish_records(grid: _Grid, seen: dict, opt: TrackingOptions):
+    """Newton's method to ``final_tol`` for every recorded root at its grid point (in place)."""
+    keys = list(seen)
+    if not keys:
+        return
+    s = np.array([seen[k][0] for k in keys])
+    x = np.array([seen[k][1] for k in keys])
+    p = np.array([k[0] * grid.units for k in keys])
+    s_p, x_p, _, conv, _ = _newton(grid.op, s, x, np.ones(len(s)), p, _normaliser(x), opt.final_tol, 4)
+    use = conv & (np.abs(s_p - s) <= 1e-6 * np.abs(s))  # unless polishing went astray
+    for j, key in enumerate(keys):
+        if use[j]:
+            real = seen[key][2]
+            seen[key] = (complex(s_p[j].real) if real else complex(s_p[j]),
+                         x_p[j].real.astype(complex) if real else x_p[j], real)
+
+
+def _tracked_mode(grid: _Grid, roots: _Roots, seen: dict, start: Mode, k: int, i: int):
+    """``(kind, roots, vectors, note)`` of tracked mode ``i`` at grid point ``k``.
+
+    kind: ``"complex"`` (one root), ``"pair"`` (two real roots, smaller
+    magnitude first), ``"lone"`` (one real root whose partner went
+    elsewhere), ``"cut"`` (left the principal sheet; the root at the cut) or
+    ``"given"`` (not tracked: ``start`` itself).
+    """
+    if _is_cut(start):
+        return ("given", start)
+    mine = np.nonzero(roots.owner == i)[0]
+    here = [r for r in mine if (k, int(r)) in seen]
+    cut = [r for r in mine if roots.state[r] == _CUT and roots.pos[r] < k * grid.units]
+    if cut and not here:
+        r = cut[0]
+        where = grid.sub[roots.pos[r]]
+        return ("cut", [complex(roots.s[r])], [roots.x[r]],
+                f"the tracked branch reached the branch cut of s^alpha (negative real axis) near {where:.4g} °C; "
+                "it has no eigenvalue on the principal sheet")
+    distinct = []
+    for r in sorted(here, key=lambda r: not roots.first[r]):
+        s, x, real = seen[(k, int(r))]
+        if not any(real == d[2] and abs(s - d[0]) <= 1e-8 * abs(s) for d in distinct):
+            distinct.append((s, x, real, bool(roots.first[r])))
+    reals = [d for d in distinct if d[2]]
+    cplx = [d for d in distinct if not d[2]]
+    if len(cplx) == 1 and not reals:
+        return ("complex", [cplx[0][0]], [cplx[0][1]], "")
+    if len(reals) == 2 and not cplx:
+        pair = sorted(reals, key=lambda d: abs(d[0]))
+        return ("pair", [d[0] for d in pair], [d[1] for d in pair], "a pair of real roots (tracked)")
+    rep = next(d for d in distinct if d[3]) if any(d[3] for d in distinct) else distinct[0]
+    note = "the tracked pair's real roots parted (one went on with a root of another pair); this is the root " \
+           "vedamp reported"
+    if not rep[2]:
+        return ("complex", [rep[0]], [rep[1]], note)
+    partner = [d for d in reals if d is not rep]
+    if partner:
+        pair = sorted([rep, partner[0]], key=lambda d: abs(d[0]))
+        return ("pair", [d[0] for d in pair], [d[1] for d in pair], note)
+    return ("lone", [rep[0]], [rep[1]], note)
+
+
+def _results(model, temps, table, first: ModalResult):
+    """ModalResults from the tracked modes of :func:`_tracked_mode`, residuals and ``S_m`` in one batch each."""
+    n = model.n
+    points, vectors, owner, point_temps = [], [], [], []
+    for k, row in enumerate(table):
+        for i, item in enumerate(row):
+            if item[0] in ("complex", "pair", "lone"):
+                for s, x in zip(item[1], item[2]):
+                    points.append(s)
+                    vectors.append(x[:n])
+                    owner.append((k, i))
+                    point_temps.append(temps[k])
+    residual: dict[tuple, float] = {}
+    if points:
+        res = reduced_residuals(model, np.array(points), np.array(vectors), np.array(point_temps))
+        for key, r in zip(owner, res):
+            residual[key] = max(residual.get(key, 0.0), float(r))
+    modes = [[_as_mode(item, first.modes[i], n, residual.get((k, i))) for i, item in enumerate(row)]
+             for k, row in enumerate(table)]
+    omega1 = np.array([row[0].omega for row in modes])
+    sm = sum_of_drifts_at(model, omega1, np.array(temps))
+    return [ModalResult(temps[k], tuple(modes[k]), float(sm[k])) for k in range(len(temps))]
+
+
+def _as_mode(item, start: Mode, n: int, residual) -> Mode:
+    """The Mode of a tracked mode (an item of :func:`_tracked_mode`) numbered like ``start``.
+
+    ω and γ as in :func:`vedamp.modes_at`: ``ω = |s|``, ``γ = −Re s/|s|``;
+    for a pair of real roots ``ω = √(r1 r2)``, ``γ = −(r1 + r2)/(2ω)``; a
+    lone real root or a root at the branch cut ``ω = |s|``, ``γ = 1``.
+    """
+    kind = item[0]
+    if kind == "given":
+        reason = (start.reason + "; " if start.reason else "") + "not tracked: no eigenvalue at the first temperature"
+        return Mode(start.number, start.eigenvalue, start.vector, start.omega, start.damping_ratio, True, None,
+                    (), reason, start.undamped_omega)
+    _, values, vectors, note = item
+    q = _unit(np.asarray(vectors[0][:n], dtype=complex))
+    s = complex(values[0])
+    if kind == "pair":
+        r1, r2 = (float(v.real) for v in values)
+        omega = math.sqrt(r1 * r2)
+        return Mode(start.number, complex(r1), q, omega, -(r1 + r2) / (2.0 * omega), True, residual, (r1, r2),
+                    note, start.undamped_omega)
+    if kind in ("lone", "cut"):
+        s = complex(s.real, 0.0)
+        return Mode(start.number, s, q, abs(s), 1.0, True, None if kind == "cut" else residual, (), note,
+                    start.undamped_omega)
+    return Mode(start.number, s, q, abs(s), -s.real / abs(s), False, residual, (), note, start.undamped_omega)
