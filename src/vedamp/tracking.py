@@ -329,7 +329,7 @@ def _sqrt_model(s, ds, prev_s, back):
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         u = -delta * delta / (2.0 * den)
         tau = -u / (2.0 * ds)
-    bad = ~np.isfinite(tau) | ~np.isfinite(u) | (np.abs(tau) > 1e12)
+    bad = ~np.isfinite(tau) | ~np.isfinite(u) | (np.abs(tau) > 1e12) | (tau == 0)
     tau = np.where(bad, complex(np.inf, 0.0), tau)
     return tau, np.where(bad, s, s - u)
 
@@ -629,12 +629,22 @@ def _start(grid: _Grid, items, opt: TrackingOptions) -> _Roots:
     return roots
 
 
+#: MAC above which two eigenvectors at one eigenvalue (to 1e-8) are the same eigenpair; nearly degenerate
+#: roots (identical dampers: relative gaps of 1e-9 in the paper's frame) are told apart by their vectors
+SAME_VECTOR = 0.99
+
+
+def _same_pair(s1, x1, s2, x2) -> bool:
+    """One eigenpair reached twice: eigenvalues within 1e-8 (relative) and eigenvectors alike."""
+    return abs(s1 - s2) <= 1e-8 * abs(s1) and _mac(x1[None, :], x2[None, :])[0] >= SAME_VECTOR
+
+
 def _end_roots(roots: _Roots, rows):
     """The distinct roots among ``rows`` (duplicates: both roots of a pair that met and went on complex)."""
     out = []
     for r in rows:
         s = roots.s[r]
-        if any(roots.real[r] == roots.real[o] and abs(s - roots.s[o]) <= 1e-8 * abs(s) for o in out):
+        if any(roots.real[r] == roots.real[o] and _same_pair(s, roots.x[r], roots.s[o], roots.x[o]) for o in out):
             continue
         out.append(r)
     return out
@@ -803,6 +813,7 @@ def _jumped(roots: _Roots) -> set:
         if not near.any():
             break
         hit = near & (np.abs(s[shift:] - s[:-shift]) <= 1e-8 * np.abs(s[:-shift])) & (owner[shift:] != owner[:-shift])
+        hit[hit] &= _mac(roots.x[done[shift:][hit]], roots.x[done[:-shift][hit]]) >= SAME_VECTOR
         for j in np.nonzero(hit)[0]:
             out.update((int(owner[j]), int(owner[j + shift])))
     return out
@@ -971,7 +982,7 @@ def _tracked_mode(grid: _Grid, roots: _Roots, seen: dict, start: Mode, k: int, i
     distinct = []
     for r in sorted(here, key=lambda r: not roots.first[r]):
         s, x, real = seen[(k, int(r))]
-        if not any(real == d[2] and abs(s - d[0]) <= 1e-8 * abs(s) for d in distinct):
+        if not any(real == d[2] and _same_pair(s, x, d[0], d[1]) for d in distinct):
             distinct.append((s, x, real, bool(roots.first[r])))
     reals = [d for d in distinct if d[2]]
     cplx = [d for d in distinct if not d[2]]
