@@ -21,7 +21,7 @@ from scipy.optimize import linear_sum_assignment
 from vedamp import DamperGroup, Material, Model, Structure, WLF, make_model
 from vedamp.demo import paper_model
 from vedamp.exact import exact_eigenvalues
-from vedamp.modal import Mode, modes_at
+from vedamp.modal import modes_at
 from vedamp.tracking import TrackingOptions, branch_links, branch_switches, track_modes
 
 REL = 1e-6
@@ -172,6 +172,35 @@ def test_a_pair_meeting_the_real_axis_is_not_a_switch():
     assert not branch_switches(model, temps, results).any()
     end, ratio = follow(model, -10.0, -9.0, pair(results[2].modes[0]))
     assert ratio > 3 and same_roots(end, pair(results[3].modes[0]))
+
+
+def test_classically_damped_model_has_no_switch():
+    """Model V puts ``c·E Eᵀ = (c/k) K`` in every storey: stiffness-proportional damping, so each mode is the
+    undamped mode j with ``s² + (c ω_j²/k) s + ω_j² = 0`` at every temperature, overdamped where
+    ``c > 2k/ω_j`` (below −9…+5 °C depending on j).  Its five smallest real roots agree to 1e-9 below −30 °C,
+    which the exact linearisation cannot tell apart; the modal quadratics can."""
+    model = paper_model("V")
+    temps = np.linspace(-40.0, 60.0, 101)
+    labelled = modes_at(model, temps)
+    assert not branch_switches(model, temps, labelled).any()
+    tracked = track_modes(model, temps)
+    omega, phi = model.undamped_modes()
+    c = 4.0e4 * model.dampers[0].material.shift_factor(temps)
+    switched_to_complex = 0
+    for k, res in enumerate(tracked):
+        for j, mode in enumerate(res.modes):
+            exact = sorted(np.roots([1.0, c[k] * omega[j] ** 2 / 2.6e6, omega[j] ** 2]), key=abs)
+            assert mode.overdamped == bool(np.all(np.imag(exact) == 0))
+            if mode.overdamped:
+                np.testing.assert_allclose(mode.real_roots, np.real(exact), rtol=1e-10)
+            else:
+                assert mode.eigenvalue == pytest.approx(exact[0] if exact[0].imag > 0 else exact[1], rel=1e-10)
+            assert mode.omega == pytest.approx(omega[j], rel=1e-10)  # √(r1 r2) = |s| = ω_j
+            v = phi[:, j]
+            assert abs(np.vdot(v, mode.vector)) ** 2 / (np.vdot(v, v).real * np.vdot(mode.vector, mode.vector).real) \
+                == pytest.approx(1.0, abs=1e-10)
+            switched_to_complex += k > 0 and tracked[k - 1].modes[j].overdamped and not mode.overdamped
+    assert switched_to_complex == 5
 
 
 def test_smooth_case_has_no_switch_and_tracking_equals_the_labels():

@@ -18,21 +18,33 @@ vedamp has two definitions of "mode *i*" on a temperature grid:
 
 Continuation along temperature
 ------------------------------
-The grid ``T_0, T_1, …`` is refined into ``U = 2**levels`` equal sub-steps
-per interval and one operator (:meth:`Model.operator`, problem index = sub-
-temperature) is built over all of them.  Each eigenpair ``(s, x)`` of the
-augmented operator (structural and internal damper degrees of freedom) is
-continued by natural-parameter continuation: an Euler predictor whose
-tangent is one Newton step at the neighbouring sub-temperature (a finite
-difference ``dx/dT`` over one sub-step), then Newton's method on the
-bordered system at the new sub-temperature.  A step is accepted only when
-Newton converges, the corrector moves ``s`` by at most ``corrector_ratio``
-of the predicted motion (and the vector likewise) — a jump to another branch
-would need that branch within that distance of the prediction — and the
-eigenvector's MAC with the last one is at least ``min_mac``; otherwise the
-step is divided by four, down to one sub-step.  All roots of all modes (and,
-for :func:`branch_switches`, of all intervals) advance together in one
-numpy batch, each with its own step.
+The grid ``T_0, T_1, …`` (in the order given) is refined into
+``U = 2**levels`` equal sub-steps per interval and one operator
+(:meth:`Model.operator`, problem index = sub-temperature) is built over all
+of them.  Each eigenpair ``(s, x)`` of the augmented operator (structural and
+internal damper degrees of freedom) is continued by natural-parameter
+continuation in whole numbers of sub-steps, never across a grid point:
+
+- *tangent*: one Newton step at the neighbouring sub-temperature, i.e. a
+  finite difference ``(ds, dx)`` over one sub-step;
+- *predictor*: ``s + φ ds``, ``x + φ dx``, where the effective step ``φ``
+  comes from fitting ``s = a + b√(τ* − τ)`` to the last two points and the
+  tangent (:func:`_sqrt_model`).  Two roots that meet behave exactly so;
+  on a smooth path ``τ*`` is far away and the predictor is of second order;
+- *corrector*: Newton's method on the bordered system (the continuation
+  solver's ``_newton``) at the new sub-temperature;
+- *acceptance*: Newton converged, the corrector moved ``s`` by at most
+  ``corrector_ratio`` of the predicted move (the vector likewise) — a jump to
+  another branch needs that branch within this distance of the prediction —
+  and the eigenvector's MAC with the last one is at least ``min_mac``.  The
+  next step is the accepted one times ``0.7/ratio`` (between 1/8 and 4);
+  after a Newton failure at ``T_f`` steps stay short of ``T_f`` (9/10 of the
+  way) until they pass it.
+
+All roots of all modes (and, for :func:`branch_links`, of all intervals)
+advance together in numpy batches, each with its own step.  Two roots of
+different modes that arrive at one eigenpair mean a jump: those intervals are
+redone with small steps.
 
 Roots on the real axis
 ~~~~~~~~~~~~~~~~~~~~~~
@@ -40,12 +52,17 @@ A mode is a *pair* of roots: ``{s, s̄}`` (vedamp reports ``s``, ``Im s > 0``)
 or, overdamped, two real roots ``{r1, r2}`` (``Mode.real_roots``).  For a
 real operator (integer powers of ``s`` only) a complex root that reaches the
 real axis meets its conjugate and the pair goes on as two real roots; two
-real roots that meet go on as a complex pair.  Where a step of one sub-step
-fails there, the roots at the next sub-temperature are read off a quadratic
-fitted to ``g(x) = 1/(bᵀT(x)⁻¹b)`` at three real points around the meeting
-(``b``: the real part of the eigenvector; ``g`` vanishes at the eigenvalues
-and is analytic through a double root) and refined by Newton's method.  The
-continuation of a mode's pair is then the set of roots its roots have become.
+real roots that meet go on as a complex pair.  When the square-root model
+puts such a meeting inside the next step (``τ*`` real, within the step, ``a``
+on the axis), the step goes across it: the roots predicted by the model
+past the meeting (``a ± |b|√(τ − τ*)``, real or complex) are refined by
+Newton's method and accepted within a third of their predicted half-gap.
+If a step of one sub-step still fails there, the roots at the next
+sub-temperature are read off a quadratic fitted to
+``g(x) = 1/(bᵀT(x)⁻¹b)`` at three real points around the meeting (``b``:
+the real part of the eigenvector; ``g`` vanishes at the eigenvalues and is
+analytic through a double root).  The continuation of a mode's pair is the
+set of roots its roots have become.
 
 Branch cut (α < 1)
 ~~~~~~~~~~~~~~~~~~
@@ -58,6 +75,7 @@ branch ran into the cut as overdamped with a ``reason`` and no residual
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -221,13 +239,12 @@ def _augmented(grid: _Grid, s, p, q_struct, opt: TrackingOptions):
     op = grid.op
     b = np.zeros((len(s), op.size), dtype=complex)
     b[:, :grid.n] = q_struct
-    x, ok = _solve_each(op, s, p, b)
-    for shift in (1e-12, 1e-9):  # exactly singular in floating point: a point next to the eigenvalue
-        if ok.all():
-            break
+    # at a point next to the eigenvalue: T(s) itself may be exactly singular in floating point
+    direction = np.where(s.imag == 0, 1.0, 1j)
+    x, ok = _solve_each(op, s * (1.0 + 1e-12 * direction), p, b)
+    if not ok.all():
         bad = np.nonzero(~ok)[0]
-        near = s[bad] * (1.0 + shift * np.where(s[bad].imag == 0, 1.0, 1j))
-        x[bad], ok[bad] = _solve_each(op, near, p[bad], b[bad])
+        x[bad], ok[bad] = _solve_each(op, s[bad] * (1.0 + 1e-9 * direction[bad]), p[bad], b[bad])
     x = np.where(ok[:, None], x, b)
     x = x / np.max(np.abs(x), axis=1, keepdims=True)
     real = np.abs(s.imag) == 0
@@ -275,6 +292,7 @@ class _Roots:
         self.first = np.ones(B, dtype=bool)     # the root a pair's representative follows
         self.prev_pos = np.full(B, np.nan)
         self.prev_s = np.full(B, complex(np.nan, np.nan))
+        self.wall = np.full(B, np.nan)          # a sub-index where Newton failed: steps stay short of it
         self.note = [""] * B
 
     def __len__(self):
@@ -286,7 +304,7 @@ class _Roots:
         self.x = np.vstack([self.x, x[None, :]])
         values = (("real", True), ("pos", self.pos[i]), ("goal", self.goal[i]), ("owner", self.owner[i]),
                   ("state", self.state[i]), ("h", self.h[i]), ("met", True), ("first", False),
-                  ("prev_pos", anchor[0]), ("prev_s", anchor[1]))
+                  ("prev_pos", anchor[0]), ("prev_s", anchor[1]), ("wall", np.nan))
         for name, value in values:
             setattr(self, name, np.append(getattr(self, name), value))
         self.note.append("")
@@ -299,7 +317,7 @@ def _next_stop(pos, goal, U):
 
 
 def _sqrt_model(s, ds, prev_s, back):
-    """Fit ``s(τ) = a + b·√(τ* − τ)`` (τ in sub-steps along the motion) to a root's last two points and tangent.
+    """Fit ``s(τ) = a + b·√(τ* − τ)`` (τ: sub-steps along the motion) to a root's last two points and tangent.
 
     Parameters
     ----------
@@ -335,7 +353,11 @@ def _sqrt_model(s, ds, prev_s, back):
 
 
 def _effective_step(hh, tau):
-    """``φ`` with ``s(τ + hh) = s + s'·φ`` under the square-root model: ``2τ(1 − √(1 − hh/τ))`` (``hh`` at τ = ∞)."""
+    """The effective step ``φ``: ``s(τ + hh) = s + s'·φ`` under the square-root model.
+
+    ``φ = 2τ(1 − √(1 − hh/τ)) = 2 hh/(1 + √(1 − hh/τ))`` with ``τ = τ* − τ_now``;
+    ``φ = hh`` (Euler) for ``τ = ∞``.
+    """
     with np.errstate(invalid="ignore", divide="ignore"):
         w = np.sqrt(1.0 - hh / tau.astype(complex))
     return 2.0 * hh / (1.0 + w)
@@ -347,7 +369,7 @@ def _follow(grid: _Grid, roots: _Roots, opt: TrackingOptions, record=None):
     ``record(roots, rows)``, if given, is called at the start and after every
     round with the rows that have just reached a grid point.
     """
-    op, U = grid.op, grid.units
+    U = grid.units
     roots.h[:] = np.where(roots.h > 0, roots.h, U)
     if record is not None:
         record(roots, np.nonzero(roots.pos % U == 0)[0])
@@ -356,27 +378,7 @@ def _follow(grid: _Grid, roots: _Roots, opt: TrackingOptions, record=None):
         if not len(a):
             break
         before = len(roots)
-        pos = roots.pos[a]
-        step_dir = np.sign(roots.goal[a] - pos)
-        hh = np.minimum(roots.h[a], np.abs(_next_stop(pos, roots.goal[a], U) - pos))
-        s0, x0 = roots.s[a], roots.x[a]
-        # tangent: one Newton step at the neighbouring sub-temperature (a finite difference over a sub-step)
-        s_u, x_u, _, ok_u, _ = _newton(op, s0, x0, np.ones(len(a)), pos + step_dir, _normaliser(x0), 1.0, 1)
-        ds, dx = s_u - s0, x_u - x0
-        tau, centre = _sqrt_model(s0, ds, roots.prev_s[a], np.abs(pos - roots.prev_pos[a]))
-        cross = _crossing(op, tau, centre, s0, roots.real[a], hh) & ok_u
-        crossed = np.zeros(len(a), dtype=bool)
-        if cross.any():
-            crossed[cross] = _cross(grid, roots, a[cross], hh[cross], step_dir[cross], tau[cross], centre[cross],
-                                    opt)
-            # where the crossing failed, a plain step to short of the predicted meeting
-            short = cross & ~crossed
-            hh[short] = np.maximum(1, np.minimum(hh[short], np.floor(0.6 * tau[short].real))).astype(int)
-        plain = ~crossed
-        moved = a[crossed]
-        if plain.any():
-            moved = np.concatenate([moved, _step(grid, roots, a[plain], hh[plain], step_dir[plain], ds[plain],
-                                                 dx[plain], tau[plain], ok_u[plain], opt)])
+        moved = _round(grid, roots, a, opt)
         if record is not None:
             moved = np.concatenate([moved, np.arange(before, len(roots))]).astype(int)
             moved = moved[(roots.pos[moved] % U == 0) & np.isin(roots.state[moved], (_LIVE, _DONE))]
@@ -386,19 +388,62 @@ def _follow(grid: _Grid, roots: _Roots, opt: TrackingOptions, record=None):
         roots.note[i] = f"no convergence after {opt.max_steps} steps"
 
 
-def _step(grid, roots, a, hh, step_dir, ds, dx, tau, ok_u, opt):
-    """One predictor–corrector step of the rows ``a``; returns the rows that moved."""
+def _round(grid: _Grid, roots: _Roots, a, opt: TrackingOptions):
+    """One predictor–corrector step of the live rows ``a`` (in place); returns the rows that moved.
+
+    The tangents come first (one batched Newton step); then the ordinary
+    steps and the attempts to step across a predicted meeting on the real
+    axis share one batched corrector.
+    """
     op, U = grid.op, grid.units
-    pos, real = roots.pos[a], roots.real[a]
+    pos = roots.pos[a]
+    step_dir = np.sign(roots.goal[a] - pos)
+    hh = np.minimum(roots.h[a], np.abs(_next_stop(pos, roots.goal[a], U) - pos))
+    # where Newton failed before (typically just past a meeting on the real axis), approach by 9/10
+    ahead = (roots.wall[a] - pos) * step_dir
+    roots.wall[a[ahead <= 0]] = np.nan
+    near = ahead > 0
+    hh[near] = np.minimum(hh[near], np.maximum(1, np.floor(0.9 * ahead[near]))).astype(int)
     s0, x0 = roots.s[a], roots.x[a]
-    new = pos + step_dir * hh
+    # tangent: one Newton step at the neighbouring sub-temperature (a finite difference over a sub-step)
+    s_u, x_u, _, ok_u, _ = _newton(op, s0, x0, np.ones(len(a)), pos + step_dir, _normaliser(x0), 1.0, 1)
+    ds, dx = s_u - s0, x_u - x0
+    tau, centre = _sqrt_model(s0, ds, roots.prev_s[a], np.abs(pos - roots.prev_pos[a]))
+    cross = np.nonzero(_crossing(op, tau, centre, s0, roots.real[a], hh) & ok_u)[0]
+    jump = _cross_guesses(roots, a[cross], hh[cross], step_dir[cross], tau[cross], centre[cross])
+    # the ordinary step of a row that tries to cross stops short of the predicted meeting, in case it fails
+    hh[cross] = np.maximum(1, np.minimum(hh[cross], np.floor(0.6 * tau[cross].real))).astype(int)
+    plain = _predict(roots, a, hh, step_dir, ds, dx, tau)
+    n_plain = len(a)
+    s_c, x_c, _, conv, _ = _newton(op, np.concatenate([plain[0], jump[0]]), np.vstack([plain[1], jump[1]]),
+                                   np.ones(n_plain + len(jump[0])), np.concatenate([plain[2], jump[2]]),
+                                   _normaliser(np.vstack([x0, jump[1]])), opt.path_tol, opt.max_newton)
+    crossed = _cross_accept(roots, a[cross], jump, s_c[n_plain:], x_c[n_plain:], conv[n_plain:], opt)
+    keep = np.ones(len(a), dtype=bool)
+    keep[cross[crossed]] = False
+    moved = _accept(grid, roots, a[keep], hh[keep], [v[keep] for v in plain], s_c[:n_plain][keep],
+                    x_c[:n_plain][keep], conv[:n_plain][keep], ok_u[keep], ds[keep], opt)
+    return np.concatenate([a[cross[crossed]], moved])
+
+
+def _predict(roots: _Roots, a, hh, step_dir, ds, dx, tau):
+    """Predicted ``(s, x, sub-index)`` of the rows ``a`` after ``hh`` sub-steps, by the square-root model."""
+    real = roots.real[a]
     phi = _effective_step(hh, tau)
-    s_pred = s0 + phi * ds
-    x_pred = x0 + phi[:, None] * dx
+    s_pred = roots.s[a] + phi * ds
+    x_pred = roots.x[a] + phi[:, None] * dx
     s_pred[real] = s_pred[real].real
     x_pred[real] = x_pred[real].real
-    s_c, x_c, _, conv, _ = _newton(op, s_pred, x_pred, np.ones(len(a)), new, _normaliser(x0), opt.path_tol,
-                                   opt.max_newton)
+    return s_pred, x_pred, roots.pos[a] + step_dir * hh
+
+
+def _accept(grid, roots, a, hh, plain, s_c, x_c, conv, ok_u, ds, opt):
+    """Accept or reject the corrected ordinary steps of the rows ``a``; returns the rows that moved."""
+    U = grid.units
+    s_pred, x_pred, new = plain
+    pos, real = roots.pos[a], roots.real[a]
+    s0, x0 = roots.s[a], roots.x[a]
+    s_c, x_c = s_c.copy(), x_c.copy()
     s_c[real] = s_c[real].real
     x_c[real] = x_c[real].real
     # the corrector's move against the predicted one: a jump to another branch would need that branch
@@ -408,7 +453,7 @@ def _step(grid, roots, a, hh, step_dir, ds, dx, tau, ok_u, opt):
     with np.errstate(invalid="ignore", over="ignore"):
         ratio = np.maximum(np.abs(s_c - s_pred) / tol_s, np.linalg.norm(x_c - x_pred, axis=1) / tol_x)
     ratio = np.where(np.isfinite(ratio), ratio, np.inf)
-    ok = conv & ok_u & (ratio <= 1.0) & np.isfinite(phi)
+    ok = conv & ok_u & (ratio <= 1.0) & np.isfinite(s_pred)
     ok &= _mac(x_c, x0) >= opt.min_mac
     ok &= real | (s_c.imag > 1e-9 * np.abs(s_c))
     acc = a[ok]
@@ -417,6 +462,8 @@ def _step(grid, roots, a, hh, step_dir, ds, dx, tau, ok_u, opt):
     with np.errstate(divide="ignore"):
         factor = np.where(conv, np.clip(0.7 / ratio, 0.125, 4.0), 0.25)
     roots.h[a] = np.clip((hh * factor).astype(int), 1, U)
+    failed = a[~conv]
+    roots.wall[failed] = np.where(np.isnan(roots.wall[failed]), new[~conv], roots.wall[failed])
     roots.state[acc[roots.pos[acc] == roots.goal[acc]]] = _DONE
     stuck = np.nonzero(~ok & (hh == 1))[0]
     for j in stuck:
@@ -437,52 +484,64 @@ def _crossing(op, tau, centre, s, real, hh):
     return ahead & on_axis & shape & (np.abs(u) > 0)
 
 
-def _cross(grid, roots, a, hh, step_dir, tau, centre, opt):
-    """Step the rows ``a`` across a meeting on the real axis that their square-root model predicts.
+def _cross_guesses(roots: _Roots, a, hh, step_dir, tau, centre):
+    """Starting points for stepping the rows ``a`` across the meeting on the real axis their model predicts.
 
     A complex root at ``a + u`` (``u`` imaginary) becomes the two real roots
     ``a ± |u|√(δ/τ − 1)`` after ``δ > τ`` sub-steps; two real roots become
-    ``a ± i|u|√(δ/τ − 1)``.  Each guess is refined by Newton's method and must
-    stay within a third of the predicted half-gap ``|u|√(δ/τ − 1)``.
+    ``a ± i|u|√(δ/τ − 1)``: one guess (upper half plane) for a real row, two
+    (real) for a complex one.
 
     Returns
     -------
-    ndarray of bool, shape (len(a),)
-        Which rows crossed (updated in place, a pair's second real root appended).
+    guesses, starts, sub-indices : the Newton starts, shapes (G,), (G, N), (G,)
+    rows : ndarray of int, shape (G,)
+        Index into ``a`` of each guess.
+    half, delta, anchor : per row of ``a``
+        Predicted half-gap, sub-steps taken, and ``(sub-index, root)`` of the meeting.
     """
-    op = grid.op
     tr = tau.real
     delta = np.minimum(hh, np.maximum(np.ceil(2.0 * tr), 1)).astype(int)
     new = roots.pos[a] + step_dir * delta
-    half = np.abs(roots.s[a] - centre) * np.sqrt(np.maximum(delta / tr - 1.0, 0.0))
+    half = np.abs(roots.s[a] - centre) * np.sqrt(np.maximum(delta / np.where(tr > 0, tr, 1.0) - 1.0, 0.0))
     real = roots.real[a]
-    # one guess (complex, upper half plane) for a real root; two (real) for a complex one
-    rows = np.concatenate([np.arange(len(a)), np.nonzero(~real)[0]])
+    rows = np.concatenate([np.arange(len(a)), np.nonzero(~real)[0]]).astype(int)
     sign = np.concatenate([np.where(real, 1.0, -1.0), np.ones(int((~real).sum()))])
     guesses = np.where(real[rows], centre[rows].real + 1j * half[rows], centre[rows].real + sign * half[rows])
-    start = roots.x[a][rows]
+    start = roots.x[a][rows].reshape(len(rows), roots.x.shape[1])
     start[~real[rows]] = _realified(start[~real[rows]])
-    r, xr, _, conv, _ = _newton(op, guesses, start, np.ones(len(rows)), new[rows], _normaliser(start),
-                                opt.path_tol, opt.max_newton)
-    r[~real[rows]] = r[~real[rows]].real
-    xr[~real[rows]] = xr[~real[rows]].real
+    anchor = (roots.pos[a] + step_dir * tr, centre.real.astype(complex))
+    return guesses.astype(complex), start, new[rows], rows, half, delta, anchor
+
+
+def _cross_accept(roots: _Roots, a, jump, r, xr, conv, opt):
+    """Apply the crossings of the rows ``a`` whose refined roots stay within a third of the predicted half-gap.
+
+    Returns a boolean mask over ``a`` (rows updated in place; a pair's second real root appended).
+    """
+    guesses, start, _, rows, half, delta, anchor = jump
+    real = roots.real[a]
+    r, xr = r.copy(), xr.copy()
+    to_real = ~real[rows]
+    r[to_real], xr[to_real] = r[to_real].real, xr[to_real].real
     good = conv & (np.abs(r - guesses) <= half[rows] / 3.0) & (_mac(xr, start) >= opt.min_mac)
-    good &= ~real[rows] | (r.imag > 1e-9 * np.abs(r))
+    good &= to_real | (r.imag > 1e-9 * np.abs(r))
     ok = np.ones(len(a), dtype=bool)
     np.logical_and.at(ok, rows, good)
     for j in np.nonzero(ok)[0]:
         i = a[j]
         mine = np.nonzero(rows == j)[0]
         mine = mine[np.argsort(np.abs(r[mine]))]
-        anchor = (roots.pos[i] + step_dir[j] * tr[j], complex(centre[j].real, 0.0))
+        new = int(roots.pos[i] + np.sign(roots.goal[i] - roots.pos[i]) * delta[j])
         roots.s[i], roots.x[i] = r[mine[0]], xr[mine[0]]
         roots.real[i] = not roots.real[i]
         roots.met[i] = True
-        roots.pos[i], roots.h[i] = new[j], max(1, int(delta[j]))
-        roots.prev_pos[i], roots.prev_s[i] = anchor
-        roots.state[i] = _DONE if new[j] == roots.goal[i] else _LIVE
+        roots.pos[i], roots.h[i] = new, max(1, int(delta[j]))
+        roots.prev_pos[i], roots.prev_s[i] = anchor[0][j], anchor[1][j]
+        roots.wall[i] = np.nan
+        roots.state[i] = _DONE if new == roots.goal[i] else _LIVE
         if len(mine) == 2:
-            roots.spawn(i, r[mine[1]], xr[mine[1]], anchor)
+            roots.spawn(i, r[mine[1]], xr[mine[1]], (anchor[0][j], anchor[1][j]))
     return ok
 
 
@@ -581,20 +640,6 @@ def _roots_near(grid, centre, w, b, p, x_old, was_real, opt):
     if _mac(xc, start)[0] < opt.min_mac:
         return None
     return "complex", [(sc, xc[0])]
-
-
-def _polish(grid: _Grid, roots: _Roots, rows, opt: TrackingOptions):
-    """Newton's method to ``final_tol`` for the roots ``rows`` at their positions (in place)."""
-    rows = np.asarray(rows, dtype=int)
-    if not len(rows):
-        return
-    s, x = roots.s[rows], roots.x[rows]
-    s_p, x_p, _, conv, _ = _newton(grid.op, s, x, np.ones(len(rows)), roots.pos[rows], _normaliser(x),
-                                   opt.final_tol, 4)
-    real = roots.real[rows]
-    s_p[real], x_p[real] = s_p[real].real, x_p[real].real
-    use = conv & (np.abs(s_p - s) <= 1e-6 * np.abs(s))  # unless polishing went astray
-    roots.s[rows[use]], roots.x[rows[use]] = s_p[use], x_p[use]
 
 
 # -- where modes_at's labels change branch -------------------------------------------------------------------
@@ -747,56 +792,95 @@ def branch_links(model, temperatures, results, options: TrackingOptions | None =
     if any(len(r.modes) != K for r in results):
         raise ValueError("every result must hold the same number of modes")
     grid = _grid(model, temps, opt)
-    U = grid.units
+    items, owners = _interval_starts(results, grid.units, status)
+    if items:
+        roots = _follow_checked(grid, items, opt)
+        _outcomes(grid, roots, results, owners, opt, status, continued)
+    return BranchLinks(tuple(float(t) for t in temps), status, continued)
+
+
+def _interval_starts(results, U, status):
+    """The roots to follow over every interval, and the owners ``k K + i`` with their direction.
+
+    Mode *i* is followed from ``T_{k-1}`` to ``T_k``, or backwards when it has
+    no eigenvalue at ``T_{k-1}`` (branch cut); without one at either end its
+    ``status`` is set to ``"same"`` here.
+
+    Returns
+    -------
+    items : list of tuple
+        ``(s, structural vector, real, representative, pos, goal, owner)``.
+    owners : dict
+        owner → True when followed backwards.
+    """
+    K = len(results[0].modes)
+    cut = [[_is_cut(m) for m in r.modes] for r in results]
     items, owners = [], {}
-    for k in range(1, P):
+    for k in range(1, len(results)):
         for i in range(K):
-            m0, m1 = results[k - 1].modes[i], results[k].modes[i]
-            o = k * K + i
-            if _is_cut(m0) and _is_cut(m1):
+            if cut[k - 1][i] and cut[k][i]:
                 status[k, i] = SAME
                 continue
-            backward = _is_cut(m0)
-            src, pos, goal = (m1, k * U, (k - 1) * U) if backward else (m0, (k - 1) * U, k * U)
-            owners[o] = backward
-            items += [(*root, pos, goal, o) for root in _mode_roots(src)]
-    if items:
-        roots = _start(grid, items, opt)
-        _follow(grid, roots, opt)
-        redo = _jumped(roots)
-        if redo:  # two roots arrived at one eigenvalue: one of them jumped; again with small steps
-            again = [it for it in items if it[6] in redo]
-            retry = _start(grid, again, opt)
-            retry.h[:] = max(U // 64, 1)
-            _follow(grid, retry, TrackingOptions(**{**opt.__dict__, "corrector_ratio": opt.corrector_ratio / 2}))
-            roots = _merge(roots, ~np.isin(roots.owner, list(redo)), retry)
-            for o in _jumped(roots):
-                roots.state[roots.owner == o] = _FAILED
-        k_of, i_of = np.divmod(roots.owner, K)
-        targets = np.array([results[k].modes[i].vector for k, i in zip(k_of, i_of)], dtype=complex)
-        mac = _mac(roots.x[:, :grid.n], targets)
-        order = np.argsort(roots.owner, kind="stable")
-        bounds = np.searchsorted(roots.owner[order], list(owners))
-        for (o, backward), lo in zip(owners.items(), bounds):
-            rows = order[lo:lo + 1]
-            if (lo + 1 == len(order) or roots.owner[order[lo + 1]] != o) and roots.state[rows[0]] == _DONE \
-                    and not roots.real[rows[0]] and not backward:
-                # the common case: one complex root, arrived
-                r = rows[0]
-                k, i = divmod(o, K)
-                target = results[k].modes[i]
-                s = complex(roots.s[r])
-                same = (not target.overdamped and abs(s - target.eigenvalue) <= opt.match_tol * abs(target.eigenvalue)
-                        and mac[r] >= opt.match_mac)
-                status[k, i], continued[k, i] = (SAME if same else SWITCH), s
-                continue
-            hi = lo
-            while hi < len(order) and roots.owner[order[hi]] == o:
-                hi += 1
-            k, i = divmod(o, K)
-            status[k, i], continued[k, i] = _outcome(roots, list(order[lo:hi]), results[k].modes[i], backward, mac,
-                                                     opt)
-    return BranchLinks(tuple(float(t) for t in temps), status, continued)
+            backward = cut[k - 1][i]
+            src, pos, goal = (results[k], k * U, (k - 1) * U) if backward else (results[k - 1], (k - 1) * U, k * U)
+            owners[k * K + i] = backward
+            items += [(*root, pos, goal, k * K + i) for root in _mode_roots(src.modes[i])]
+    return items, owners
+
+
+def _follow_checked(grid: _Grid, items, opt: TrackingOptions) -> _Roots:
+    """Follow ``items`` (see :func:`_interval_starts`); redo those that arrived where another mode's root did.
+
+    Two distinct eigenpairs cannot continue to one: one of them jumped.
+    Those owners are followed again with steps of at most 1/64 of an
+    interval and half the corrector ratio; if they still coincide they are
+    marked failed (unresolved).
+    """
+    roots = _start(grid, items, opt)
+    _follow(grid, roots, opt)
+    redo = _jumped(roots)
+    if not redo:
+        return roots
+    retry = _start(grid, [it for it in items if it[6] in redo], opt)
+    retry.h[:] = max(grid.units // 64, 1)
+    _follow(grid, retry, dataclasses.replace(opt, corrector_ratio=opt.corrector_ratio / 2))
+    roots = _merge(roots, ~np.isin(roots.owner, list(redo)), retry)
+    for o in _jumped(roots):
+        roots.state[roots.owner == o] = _FAILED
+    return roots
+
+
+def _outcomes(grid: _Grid, roots: _Roots, results, owners: dict, opt: TrackingOptions, status, continued):
+    """Fill ``status`` and ``continued`` (shape (P, K)) from the followed roots, in place.
+
+    One complex root arriving (the common case) is compared in one batch;
+    the others (real pairs, the branch cut, pairs that parted) one by one by
+    :func:`_outcome`.
+    """
+    K = status.shape[1]
+    flat_modes = [m for r in results for m in r.modes]
+    values = np.array([m.eigenvalue for m in flat_modes], dtype=complex)
+    vectors = np.array([m.vector for m in flat_modes], dtype=complex)
+    overdamped = np.array([m.overdamped for m in flat_modes], dtype=bool)
+    owner = roots.owner
+    mac = _mac(roots.x[:, :grid.n], vectors[owner])
+    count = np.bincount(owner, minlength=len(flat_modes))
+    backward = np.zeros(len(flat_modes), dtype=bool)
+    backward[list(owners)] = list(owners.values())
+    simple = (count[owner] == 1) & (roots.state == _DONE) & ~roots.real & ~backward[owner]
+    r = np.nonzero(simple)[0]
+    o = owner[r]
+    same = ~overdamped[o] & (np.abs(roots.s[r] - values[o]) <= opt.match_tol * np.abs(values[o]))
+    same &= mac[r] >= opt.match_mac
+    status.flat[o] = np.where(same, SAME, SWITCH)
+    continued.flat[o] = roots.s[r]
+    rest = sorted(set(owners) - set(o.tolist()))
+    rows_of: dict[int, list] = {}
+    for row in np.nonzero(np.isin(owner, rest))[0]:
+        rows_of.setdefault(int(owner[row]), []).append(int(row))
+    for o in rest:
+        k, i = divmod(o, K)
+        status[k, i], continued[k, i] = _outcome(roots, rows_of[o], flat_modes[o], owners[o], mac, opt)
 
 
 def _jumped(roots: _Roots) -> set:
