@@ -96,7 +96,7 @@ SWITCH = "switch"
 UNRESOLVED = "unresolved"
 
 # states of one root being followed
-_LIVE, _DONE, _CUT, _FAILED = 0, 1, 2, 3
+_LIVE, _DONE, _CUT, _FAILED, _MERGED = 0, 1, 2, 3, 4  # merged: one of two real roots that met
 
 
 @dataclass(frozen=True)
@@ -276,6 +276,10 @@ class _Roots:
     ``prev_pos``, ``prev_s``: the point before the current one on the same
     branch (sub-index, possibly fractional, and root), NaN when there is
     none; with the tangent it fixes the local model of :func:`_sqrt_model`.
+    ``prev_sum``, ``prev_product``: the invariants ``s1 + s2``, ``s1 s2`` of
+    the root's pair at ``prev_pos`` (NaN: none).  ``partner``: the row of the
+    other real root of the pair (−1: none, or a complex root whose partner is
+    its conjugate).  ``solo``: followed alone, not as a pair.
     """
 
     def __init__(self, s, x, real, pos, goal, owner):
@@ -293,20 +297,27 @@ class _Roots:
         self.prev_pos = np.full(B, np.nan)
         self.prev_s = np.full(B, complex(np.nan, np.nan))
         self.wall = np.full(B, np.nan)          # a sub-index where Newton failed: steps stay short of it
+        self.prev_sum = np.full(B, np.nan)
+        self.prev_product = np.full(B, np.nan)
+        self.partner = np.full(B, -1)
+        self.solo = np.zeros(B, dtype=bool)
         self.note = [""] * B
 
     def __len__(self):
         return len(self.s)
 
     def spawn(self, i, s, x, anchor=(np.nan, np.nan)):
-        """Add the second real root of the pair that root ``i`` (now at the first) has split into."""
+        """Add the second real root of the pair that root ``i`` (now at the first) has split into; they are partners."""
         self.s = np.append(self.s, complex(s))
         self.x = np.vstack([self.x, x[None, :]])
         values = (("real", True), ("pos", self.pos[i]), ("goal", self.goal[i]), ("owner", self.owner[i]),
                   ("state", self.state[i]), ("h", self.h[i]), ("met", True), ("first", False),
-                  ("prev_pos", anchor[0]), ("prev_s", anchor[1]), ("wall", np.nan))
+                  ("prev_pos", anchor[0]), ("prev_s", anchor[1]), ("wall", np.nan),
+                  ("prev_sum", self.prev_sum[i]), ("prev_product", self.prev_product[i]), ("partner", i),
+                  ("solo", False))
         for name, value in values:
             setattr(self, name, np.append(getattr(self, name), value))
+        self.partner[i] = len(self.s) - 1
         self.note.append("")
 
 
@@ -392,8 +403,9 @@ def _round(grid: _Grid, roots: _Roots, a, opt: TrackingOptions):
     """One predictor–corrector step of the live rows ``a`` (in place); returns the rows that moved.
 
     The tangents come first (one batched Newton step); then the ordinary
-    steps and the attempts to step across a predicted meeting on the real
-    axis share one batched corrector.
+    steps of single roots, their attempts to step across a predicted meeting
+    on the real axis, and the steps of pairs (:func:`_pair_units`) share one
+    batched corrector.
     """
     op, U = grid.op, grid.units
     pos = roots.pos[a]
@@ -403,27 +415,233 @@ def _round(grid: _Grid, roots: _Roots, a, opt: TrackingOptions):
     ahead = (roots.wall[a] - pos) * step_dir
     roots.wall[a[ahead <= 0]] = np.nan
     near = ahead > 0
+    near &= ahead > 8  # within a few sub-steps of it: try it
     hh[near] = np.minimum(hh[near], np.maximum(1, np.floor(0.9 * ahead[near]))).astype(int)
     s0, x0 = roots.s[a], roots.x[a]
     # tangent: one Newton step at the neighbouring sub-temperature (a finite difference over a sub-step)
     s_u, x_u, _, ok_u, _ = _newton(op, s0, x0, np.ones(len(a)), pos + step_dir, _normaliser(x0), 1.0, 1)
     ds, dx = s_u - s0, x_u - x0
-    tau, centre = _sqrt_model(s0, ds, roots.prev_s[a], np.abs(pos - roots.prev_pos[a]))
-    cross = np.nonzero(_crossing(op, tau, centre, s0, roots.real[a], hh) & ok_u)[0]
-    jump = _cross_guesses(roots, a[cross], hh[cross], step_dir[cross], tau[cross], centre[cross])
+    units = _pair_units(op, roots, a, ok_u, opt)
+    single = np.ones(len(a), dtype=bool)
+    single[units.ravel()[units.ravel() >= 0]] = False
+    one = np.nonzero(single)[0]
+    tau, centre = _sqrt_model(s0[one], ds[one], roots.prev_s[a[one]], np.abs(pos[one] - roots.prev_pos[a[one]]))
+    cross = np.nonzero(_crossing(op, tau, centre, s0[one], roots.real[a[one]], hh[one]) & ok_u[one])[0]
+    jump = _cross_guesses(roots, a[one[cross]], hh[one[cross]], step_dir[one[cross]], tau[cross], centre[cross])
     # the ordinary step of a row that tries to cross stops short of the predicted meeting, in case it fails
-    hh[cross] = np.maximum(1, np.minimum(hh[cross], np.floor(0.6 * tau[cross].real))).astype(int)
-    plain = _predict(roots, a, hh, step_dir, ds, dx, tau)
-    n_plain = len(a)
-    s_c, x_c, _, conv, _ = _newton(op, np.concatenate([plain[0], jump[0]]), np.vstack([plain[1], jump[1]]),
-                                   np.ones(n_plain + len(jump[0])), np.concatenate([plain[2], jump[2]]),
-                                   _normaliser(np.vstack([x0, jump[1]])), opt.path_tol, opt.max_newton)
-    crossed = _cross_accept(roots, a[cross], jump, s_c[n_plain:], x_c[n_plain:], conv[n_plain:], opt)
-    keep = np.ones(len(a), dtype=bool)
+    hh[one[cross]] = np.maximum(1, np.minimum(hh[one[cross]], np.floor(0.6 * tau[cross].real))).astype(int)
+    plain = _predict(roots, a[one], hh[one], step_dir[one], ds[one], dx[one], tau)
+    pairs = _pair_guesses(roots, a, units, hh, step_dir, ds, dx)
+    parts = [plain, jump, pairs]
+    sizes = np.cumsum([0] + [len(part[0]) for part in parts])
+    s_c, x_c, _, conv, _ = _newton(op, np.concatenate([part[0] for part in parts]),
+                                   np.vstack([part[1] for part in parts]), np.ones(sizes[-1]),
+                                   np.concatenate([part[2] for part in parts]),
+                                   _normaliser(np.vstack([x0[one], jump[1], pairs[1]])), opt.path_tol, opt.max_newton)
+    got = [(s_c[lo:hi], x_c[lo:hi], conv[lo:hi]) for lo, hi in zip(sizes[:-1], sizes[1:])]
+    crossed = _cross_accept(roots, a[one[cross]], jump, *got[1], opt)
+    paired = _pair_accept(grid, roots, a, units, pairs, *got[2], opt)
+    keep = np.ones(len(one), dtype=bool)
     keep[cross[crossed]] = False
-    moved = _accept(grid, roots, a[keep], hh[keep], [v[keep] for v in plain], s_c[:n_plain][keep],
-                    x_c[:n_plain][keep], conv[:n_plain][keep], ok_u[keep], ds[keep], opt)
-    return np.concatenate([a[cross[crossed]], moved])
+    moved = _accept(grid, roots, a[one][keep], hh[one][keep], [v[keep] for v in plain], got[0][0][keep],
+                    got[0][1][keep], got[0][2][keep], ok_u[one][keep], ds[one][keep], opt)
+    return np.concatenate([a[one[cross[crossed]]], moved, paired])
+
+
+#: A complex root of a real problem with ``|Im s| ≤ PAIR_RATIO·|s|`` is followed as a pair with its conjugate.
+PAIR_RATIO = 0.3
+
+
+def _pair_units(op, roots: _Roots, a, ok_u, opt: TrackingOptions):
+    """The pairs among the live rows ``a`` that step together, as indices into ``a``, shape (M, 2).
+
+    Real problems only: a complex root near the real axis with its conjugate
+    (second index −1), and the two real roots of a pair (partners, at the same
+    sub-index).  A real root whose partner is no longer beside it is unpaired.
+    """
+    if not op.real:
+        return np.zeros((0, 2), dtype=int)
+    s = roots.s[a]
+    ok = ok_u & ~roots.solo[a]
+    units = [(k, -1) for k in np.nonzero(ok & ~roots.real[a] & (np.abs(s.imag) <= PAIR_RATIO * np.abs(s)))[0]]
+    where = {int(row): k for k, row in enumerate(a)}
+    for k in np.nonzero(roots.real[a] & (roots.partner[a] >= 0))[0]:
+        row, mate = int(a[k]), int(roots.partner[a[k]])
+        km = where.get(mate)
+        if km is None or roots.pos[mate] != roots.pos[row] or not roots.real[mate]:
+            roots.partner[row] = -1
+            if roots.partner[mate] == row:
+                roots.partner[mate] = -1
+        elif row < mate and ok[k] and ok[km]:
+            units.append((k, km))
+    return np.array(units, dtype=int).reshape(-1, 2)
+
+
+def _pair_guesses(roots: _Roots, a, units, hh, step_dir, ds, dx):
+    """Newton starts for the pairs ``units`` (see :func:`_pair_units`) after a common step.
+
+    The invariants of a pair, ``σ = s1 + s2`` and ``π = s1 s2``, are real
+    and analytic in temperature even where the two roots meet (a double
+    root), so they are extrapolated (tangent, and the previous point if
+    any) and the pair predicted as the roots of ``z² − σz + π``: one complex
+    guess (upper half plane) or two real ones.
+
+    Returns
+    -------
+    guesses, starts, sub-indices : the Newton starts, shapes (G,), (G, N), (G,)
+    info : dict
+        Per unit: ``h`` (the step), ``new``, ``sum``, ``product`` (predicted),
+        ``moved`` (predicted change of the scaled invariants), ``scale``,
+        ``gap`` (predicted distance of two real roots, 0 if complex),
+        ``rows`` (the two rows, the second −1 for a conjugate); per guess:
+        ``unit`` and ``target`` (the row it is for).
+    """
+    N = roots.x.shape[1]
+    if not len(units):
+        return np.zeros(0, complex), np.zeros((0, N), complex), np.zeros(0, int), {"unit": np.zeros(0, int)}
+    i, j = units[:, 0], units[:, 1]
+    conj = j < 0
+    jj = np.where(conj, i, j)
+    rows_i, rows_j = a[i], np.where(conj, -1, a[jj])
+    s1, d1 = roots.s[rows_i], ds[i]
+    s2 = np.where(conj, np.conj(s1), roots.s[a[jj]])
+    d2 = np.where(conj, np.conj(d1), ds[jj])
+    h = np.minimum(hh[i], hh[jj])
+    total, product = (s1 + s2).real, (s1 * s2).real
+    d_total, d_product = (d1 + d2).real, (s1 * d2 + s2 * d1).real
+    back = np.abs(roots.pos[rows_i] - roots.prev_pos[rows_i])
+    have = np.isfinite(roots.prev_sum[rows_i]) & np.isfinite(roots.prev_product[rows_i]) & (back > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c_total = np.where(have, (roots.prev_sum[rows_i] - total + d_total * back) / back**2, 0.0)
+        c_product = np.where(have, (roots.prev_product[rows_i] - product + d_product * back) / back**2, 0.0)
+    total_h = total + h * d_total + h * h * c_total
+    product_h = product + h * d_product + h * h * c_product
+    disc = total_h**2 - 4.0 * product_h
+    scale = np.sqrt(np.abs(product))
+    info = {"h": h, "new": roots.pos[rows_i] + step_dir[i] * h, "sum": total_h, "product": product_h,
+            "second_order": have,
+            "moved": np.abs(total_h - total) / scale + np.abs(product_h - product) / scale**2, "scale": scale,
+            "gap": np.sqrt(np.maximum(disc, 0.0)), "rows": np.stack([rows_i, rows_j], axis=1)}
+    guesses, starts, unit, target = [], [], [], []
+    for m in range(len(units)):
+        xi = roots.x[rows_i[m]] + h[m] * dx[i[m]]
+        if disc[m] < 0:
+            guesses.append(complex(total_h[m] / 2, math.sqrt(-disc[m]) / 2))
+            starts.append(xi)
+            unit.append(m)
+            target.append(rows_i[m] if conj[m] or roots.first[rows_i[m]] or not roots.first[rows_j[m]]
+                          else rows_j[m])
+            continue
+        lo, hi = (total_h[m] - info["gap"][m]) / 2, (total_h[m] + info["gap"][m]) / 2
+        if conj[m]:
+            x_lo = x_hi = _realified(xi[None, :])[0]
+            rows = (rows_i[m], -1)
+        else:
+            xj = roots.x[rows_j[m]] + h[m] * dx[jj[m]]
+            order = (rows_i[m], rows_j[m]) if s1[m].real <= s2[m].real else (rows_j[m], rows_i[m])
+            x_lo, x_hi = (xi.real, xj.real) if order[0] == rows_i[m] else (xj.real, xi.real)
+            rows = order
+        guesses += [complex(lo), complex(hi)]
+        starts += [np.asarray(x_lo, dtype=complex), np.asarray(x_hi, dtype=complex)]
+        unit += [m, m]
+        target += list(rows)
+    info["unit"], info["target"] = np.array(unit), np.array(target)
+    return (np.array(guesses, dtype=complex), np.array(starts, dtype=complex).reshape(-1, N),
+            info["new"][info["unit"]], info)
+
+
+def _pair_accept(grid: _Grid, roots: _Roots, a, units, pairs, r, xr, conv, opt: TrackingOptions):
+    """Accept or reject the corrected steps of the pairs ``units``; returns the rows that moved.
+
+    A pair is accepted when every guess converged (complex ones to the upper
+    half plane, two real ones to distinct roots), the eigenvectors kept a MAC
+    of ``min_mac`` with their starts, and the corrected invariants moved from
+    the predicted ones by at most ``corrector_ratio`` of the predicted change.
+    A complex pair may arrive as two real roots (the second one is added) and
+    two real roots as a complex one (the second row is merged into it).  A
+    pair that fails a step of one sub-step is followed root by root again.
+    """
+    guesses, starts, _, info = pairs
+    if not len(units):
+        return np.zeros(0, dtype=int)
+    U = grid.units
+    M = len(units)
+    unit = info["unit"]
+    r = r.copy()
+    good = conv & (_mac(xr, starts) >= opt.min_mac)
+    real_guess = guesses.imag == 0
+    r[real_guess] = r[real_guess].real
+    xr[real_guess] = xr[real_guess].real
+    good &= real_guess | (r.imag > 1e-9 * np.abs(r))
+    ok = np.ones(M, dtype=bool)
+    np.logical_and.at(ok, unit, good)
+    every_conv = np.ones(M, dtype=bool)
+    np.logical_and.at(every_conv, unit, conv)
+    total = np.zeros(M)
+    product = np.ones(M, dtype=complex)
+    count = np.bincount(unit, minlength=M)
+    np.add.at(total, unit, np.where(count[unit] == 1, 2.0 * r.real, r.real))
+    np.multiply.at(product, unit, np.where(count[unit] == 1, np.abs(r), r))
+    product = np.where(count == 1, product.real**2, product.real)
+    for m in np.nonzero(count == 2)[0]:  # two real roots: distinct, each beside its guess
+        g = np.nonzero(unit == m)[0]
+        gap = max(info["gap"][m], 1e-8 * info["scale"][m])
+        ok[m] &= abs(r[g[1]] - r[g[0]]) > 0.25 * gap and all(abs(r[g] - guesses[g]) <= 0.5 * gap)
+    scale = info["scale"]
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        ratio = ((np.abs(total - info["sum"]) / scale + np.abs(product - info["product"]) / scale**2)
+                 / (opt.corrector_ratio * info["moved"] + 1e-9))
+    ratio = np.where(np.isfinite(ratio), ratio, np.inf)
+    ok &= ratio <= 1.0
+    factor = _step_factor(ratio, every_conv, ok, info["second_order"])
+    h_next = np.clip((info["h"] * factor).astype(int), 1, U)
+    moved = []
+    for m in range(M):
+        rows = [int(v) for v in info["rows"][m] if v >= 0]
+        roots.h[rows] = h_next[m]
+        if not ok[m]:
+            if info["h"][m] == 1:  # no progress as a pair: root by root from here
+                roots.solo[rows] = True
+                for row in rows:
+                    roots.partner[row] = -1
+            continue
+        moved += _pair_apply(roots, rows, info, m, r[unit == m], xr[unit == m], info["target"][unit == m])
+    return np.array(moved, dtype=int)
+
+
+def _pair_apply(roots: _Roots, rows, info, m, r, xr, target):
+    """Move the rows of pair ``m`` to their corrected roots ``r`` (vectors ``xr``); returns the rows that moved."""
+    new = int(info["new"][m])
+    s_a = roots.s[rows[0]]
+    s_b = roots.s[rows[1]] if len(rows) == 2 else np.conj(s_a)
+    for row in rows:
+        roots.prev_pos[row], roots.prev_s[row] = roots.pos[row], roots.s[row]
+        roots.prev_sum[row], roots.prev_product[row] = (s_a + s_b).real, (s_a * s_b).real
+    was_real = roots.real[rows[0]]
+    if len(r) == 1:  # a complex root in the upper half plane
+        keep = int(target[0])
+        roots.s[keep], roots.x[keep], roots.real[keep], roots.pos[keep] = r[0], xr[0], False, new
+        roots.state[keep] = _DONE if new == roots.goal[keep] else _LIVE
+        if was_real:  # two real roots met: one complex row goes on
+            roots.met[rows] = True
+            for row in rows:
+                roots.partner[row] = -1
+                if row != keep:
+                    roots.state[row], roots.pos[row] = _MERGED, new
+                    roots.prev_pos[row] = np.nan
+        return [keep]
+    if not was_real:  # a complex root met its conjugate: two real roots
+        row = rows[0]
+        order = np.argsort(np.abs(r))
+        roots.s[row], roots.x[row], roots.real[row], roots.pos[row] = r[order[0]], xr[order[0]], True, new
+        roots.met[row] = True
+        roots.state[row] = _DONE if new == roots.goal[row] else _LIVE
+        roots.spawn(row, r[order[1]], xr[order[1]], (roots.prev_pos[row], np.nan))
+        return [row, len(roots) - 1]
+    for k, row in enumerate(target):
+        roots.s[row], roots.x[row], roots.pos[row] = r[k], xr[k], new
+        roots.state[row] = _DONE if new == roots.goal[row] else _LIVE
+    return [int(v) for v in target]
 
 
 def _predict(roots: _Roots, a, hh, step_dir, ds, dx, tau):
@@ -456,19 +674,37 @@ def _accept(grid, roots, a, hh, plain, s_c, x_c, conv, ok_u, ds, opt):
     ok = conv & ok_u & (ratio <= 1.0) & np.isfinite(s_pred)
     ok &= _mac(x_c, x0) >= opt.min_mac
     ok &= real | (s_c.imag > 1e-9 * np.abs(s_c))
+    pos_prev = roots.prev_pos[a].copy()  # a predictor with an earlier point is of second order
     acc = a[ok]
     roots.prev_pos[acc], roots.prev_s[acc] = pos[ok], s0[ok]
+    # the pair's invariants there (a complex root's pair is itself and its conjugate)
+    roots.prev_sum[acc] = np.where(real[ok], np.nan, 2.0 * s0[ok].real)
+    roots.prev_product[acc] = np.where(real[ok], np.nan, np.abs(s0[ok]) ** 2)
     roots.s[acc], roots.x[acc], roots.pos[acc] = s_c[ok], x_c[ok], new[ok]
-    with np.errstate(divide="ignore"):
-        factor = np.where(conv, np.clip(0.7 / ratio, 0.125, 4.0), 0.25)
+    factor = _step_factor(ratio, conv, ok, np.isfinite(pos_prev))
     roots.h[a] = np.clip((hh * factor).astype(int), 1, U)
-    failed = a[~conv]
-    roots.wall[failed] = np.where(np.isnan(roots.wall[failed]), new[~conv], roots.wall[failed])
+    # a Newton failure marks a place (not the first try of a whole interval: that fails for its length)
+    bad = ~conv & (hh < U)
+    roots.wall[a[bad]] = np.where(np.isnan(roots.wall[a[bad]]), new[bad], roots.wall[a[bad]])
     roots.state[acc[roots.pos[acc] == roots.goal[acc]]] = _DONE
     stuck = np.nonzero(~ok & (hh == 1))[0]
     for j in stuck:
         _recover(grid, roots, int(a[j]), int(new[j]), complex(ds[j]), opt)
     return np.concatenate([acc, a[stuck]])
+
+
+def _step_factor(ratio, conv, ok, second_order):
+    """Next step over this one from the corrector's ``ratio`` (≤ 1 accepted).
+
+    The predictor's error relative to the predicted move grows like ``h``
+    (first-order predictor) or ``h²`` (with an earlier point): the step that
+    would give a ratio of 0.7, between 1/8 and 4 times this one; 1/4 after a
+    Newton failure, and a rejected step never grows.
+    """
+    power = np.where(second_order, 0.5, 1.0)
+    with np.errstate(divide="ignore"):
+        factor = np.where(conv, np.clip((0.7 / ratio) ** power, 0.125, 4.0), 0.25)
+    return np.where(ok, factor, np.minimum(factor, 0.25))
 
 
 def _crossing(op, tau, centre, s, real, hh):
@@ -538,6 +774,8 @@ def _cross_accept(roots: _Roots, a, jump, r, xr, conv, opt):
         roots.met[i] = True
         roots.pos[i], roots.h[i] = new, max(1, int(delta[j]))
         roots.prev_pos[i], roots.prev_s[i] = anchor[0][j], anchor[1][j]
+        # at the meeting the pair is the double root a: σ = 2a, π = a²
+        roots.prev_sum[i], roots.prev_product[i] = 2.0 * anchor[1][j].real, anchor[1][j].real ** 2
         roots.wall[i] = np.nan
         roots.state[i] = _DONE if new == roots.goal[i] else _LIVE
         if len(mine) == 2:
@@ -588,6 +826,7 @@ def _recover(grid: _Grid, roots: _Roots, i: int, new: int, ds: complex, opt: Tra
         roots.s[i], roots.x[i], roots.real[i], roots.met[i] = ra, xa, True, True
     roots.pos[i], roots.h[i] = new, 1
     roots.prev_pos[i], roots.prev_s[i] = np.nan, np.nan
+    roots.prev_sum[i], roots.prev_product[i] = np.nan, np.nan
     roots.state[i] = _DONE if new == roots.goal[i] else _LIVE
     if kind == "real" and len(pts) == 2:
         roots.spawn(i, rb, xb)
@@ -671,6 +910,10 @@ def _start(grid: _Grid, items, opt: TrackingOptions) -> _Roots:
     s, x = _augmented(grid, s, pos, q, opt)
     roots = _Roots(s, x, [it[2] for it in items], pos, [it[5] for it in items], [it[6] for it in items])
     roots.first[:] = [it[3] for it in items]
+    # the two real roots of an overdamped mode (consecutive items of one owner) are partners
+    pair = (roots.owner[1:] == roots.owner[:-1]) & roots.real[1:] & roots.real[:-1]
+    for j in np.nonzero(pair)[0]:
+        roots.partner[j], roots.partner[j + 1] = j + 1, j
     return roots
 
 
@@ -701,6 +944,7 @@ def _outcome(roots: _Roots, rows, target: Mode, backward: bool, mac, opt: Tracki
     ``mac[r]`` is the MAC of root ``r``'s structural vector with ``target``'s.
     """
     nan = complex(math.nan, math.nan)
+    rows = [r for r in rows if roots.state[r] != _MERGED]
     states = roots.state[rows]
     if np.any(states == _FAILED) or np.any(states == _LIVE):
         return UNRESOLVED, nan
