@@ -11,9 +11,11 @@ several repeats:
 - ``track_modes``: the modes followed from the first temperature (sequential
   over the intervals).
 
-The ratios to ``modes_at`` are what to read.
+The ratios to ``modes_at`` are what to read.  Times are this process's CPU
+time (``time.process_time``), which other jobs on a shared machine disturb
+less than wall time; ``--clock wall`` for wall time.
 
-Run:  python benchmarks/bench_tracking.py [--repeats 7] [--cases KsB:3000 KsB:10000 V K VpB KpB VsB]
+Run:  python benchmarks/bench_tracking.py [--repeats 7] [--clock cpu|wall] [--cases KsB:3000 KsB:10000 V …]
 """
 
 from __future__ import annotations
@@ -35,14 +37,14 @@ def model_of(case: str):
     return paper_model(name, **({"b1": float(b1)} if b1 else {}))
 
 
-def best(fn, repeats):
-    """Best wall time of ``repeats`` calls, s, and the last result."""
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
+
+
+def timed(fn, clock):
+    """Time of one call of ``fn`` on ``clock``, s, and its result."""
+    t0 = clock()
+    out = fn()
+    return clock() - t0, out
 
 
 def main(argv=None):
@@ -50,9 +52,11 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--cases", nargs="+", default=["KsB:3000", "KsB:10000", "V", "K", "VpB", "KpB", "VsB"])
     ap.add_argument("--no-track", action="store_true", help="time modes_at and branch_switches only")
+    ap.add_argument("--clock", choices=sorted(CLOCKS), default="cpu")
     args = ap.parse_args(argv)
     temps = TEMPERATURES
-    print(f"{len(temps)} temperatures, -10…60 °C; best of {args.repeats}; times in ms")
+    clock = CLOCKS[args.clock]
+    print(f"{len(temps)} temperatures, -10…60 °C; best of {args.repeats}; {args.clock} times in ms")
     print(f"{'case':>10}  {'modes_at':>9}  {'switches':>9}  {'ratio':>6}  {'track':>9}  {'ratio':>6}  flagged")
     for case in args.cases:
         model = model_of(case)
@@ -60,12 +64,12 @@ def main(argv=None):
         branch_switches(model, temps, labelled)
         t_modes = t_sw = t_tr = np.inf
         for _ in range(args.repeats):  # interleaved, so that a busy machine hurts both alike
-            t, labelled = best(lambda: modes_at(model, temps), 1)
+            t, labelled = timed(lambda: modes_at(model, temps), clock)
             t_modes = min(t_modes, t)
-            t, flags = best(lambda: branch_switches(model, temps, labelled), 1)
+            t, flags = timed(lambda: branch_switches(model, temps, labelled), clock)
             t_sw = min(t_sw, t)
             if not args.no_track:
-                t, _ = best(lambda: track_modes(model, temps), 1)
+                t, _ = timed(lambda: track_modes(model, temps), clock)
                 t_tr = min(t_tr, t)
         where = ", ".join(f"mode {i + 1} at {temps[k]:g} °C" for k, i in zip(*np.nonzero(flags))) or "none"
         track = "" if args.no_track else f"{1e3 * t_tr:>9.1f}  {t_tr / t_modes:>6.2f}"

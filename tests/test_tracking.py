@@ -21,7 +21,7 @@ from scipy.optimize import linear_sum_assignment
 from vedamp import DamperGroup, Material, Model, Structure, WLF, make_model
 from vedamp.demo import paper_model
 from vedamp.exact import exact_eigenvalues
-from vedamp.modal import modes_at
+from vedamp.modal import Mode, modes_at
 from vedamp.tracking import TrackingOptions, branch_links, branch_switches, track_modes
 
 REL = 1e-6
@@ -372,3 +372,32 @@ def test_descending_grid_and_coarse_levels():
     assert [(k, i) for k, i in zip(*np.nonzero(links.switched))] == [(3, 0)]
     coarse = branch_links(model, temps, results, TrackingOptions(levels=4))
     assert (coarse.status == links.status).all()
+
+
+def test_a_root_running_into_the_branch_cut_ends_there():
+    """A synthetic fractional-order problem ``T(s, p) = s − z(p)`` whose root z crosses the negative real axis
+    half-way through an interval: its continuation stops at the cut; one that stays above goes on."""
+    import vedamp.tracking as tracking
+    from vedamp.nep.split import SplitOperator, Term, monomial
+
+    U = 2 ** 6
+    line = lambda p, top: -1.0 + 1j * (top - np.asarray(p) / U)  # Im z falls by 1 over the interval
+
+    def constant(top):
+        return lambda s, p: (-line(p, top) * np.ones_like(s), np.zeros_like(s))
+
+    for top, expected in ((0.5, tracking._CUT), (1.5, tracking._DONE)):
+        op = SplitOperator([Term(np.eye(1), monomial(1)), Term(np.eye(1), constant(top))], n_problems=U + 1,
+                           real=False)  # not real: the negative real axis is a branch cut
+        grid = tracking._Grid(np.array([0.0, 1.0]), np.linspace(0.0, 1.0, U + 1), U, op, 1)
+        roots = tracking._Roots([line(0, top)], np.ones((1, 1)), [False], [0], [U], [0])
+        tracking._follow(grid, roots, TrackingOptions(levels=6))
+        assert roots.state[0] == expected
+        if expected == tracking._CUT:
+            assert abs(roots.s[0].imag) < 0.05 and roots.pos[0] <= U // 2
+            mode = Mode(1, complex(-1.0, 0.0), np.ones(1), 1.0, 1.0, True, None, (), "branch cut")
+            regular = dataclasses.replace(mode, overdamped=False, residual=1e-16, eigenvalue=line(U, top))
+            assert tracking._outcome(roots, [0], mode, False, np.ones(1), TrackingOptions())[0] == "same"
+            assert tracking._outcome(roots, [0], regular, False, np.ones(1), TrackingOptions())[0] == "switch"
+        else:
+            assert roots.s[0] == pytest.approx(line(U, top), rel=1e-9)

@@ -52,17 +52,22 @@ A mode is a *pair* of roots: ``{s, s̄}`` (vedamp reports ``s``, ``Im s > 0``)
 or, overdamped, two real roots ``{r1, r2}`` (``Mode.real_roots``).  For a
 real operator (integer powers of ``s`` only) a complex root that reaches the
 real axis meets its conjugate and the pair goes on as two real roots; two
-real roots that meet go on as a complex pair.  When the square-root model
-puts such a meeting inside the next step (``τ*`` real, within the step, ``a``
-on the axis), the step goes across it: the roots predicted by the model
-past the meeting (``a ± |b|√(τ − τ*)``, real or complex) are refined by
-Newton's method and accepted within a third of their predicted half-gap.
-If a step of one sub-step still fails there, the roots at the next
-sub-temperature are read off a quadratic fitted to
-``g(x) = 1/(bᵀT(x)⁻¹b)`` at three real points around the meeting (``b``:
-the real part of the eigenvector; ``g`` vanishes at the eigenvalues and is
-analytic through a double root).  The continuation of a mode's pair is the
-set of roots its roots have become.
+real roots that meet go on as a complex pair.  The roots themselves behave
+like a square root of the temperature there, but the pair's invariants
+``σ = s1 + s2`` and ``π = s1 s2`` are real and smooth: a complex root within
+``PAIR_RATIO`` of the axis and the two real roots of a pair therefore step
+together, predicted as the roots of ``z² − σz + π`` with ``σ`` and ``π``
+extrapolated (tangent and previous point), each refined by Newton's method,
+and accepted on the corrected invariants' distance from the predicted ones.
+A step may so go straight across a meeting.  A pair that cannot step as
+one (say, one of its real roots meets a root of another pair) is followed
+root by root: the square-root model then puts the meeting inside a step and
+the roots past it (``a ± |b|√(τ − τ*)``) are refined by Newton's method;
+where even a step of one sub-step fails, the roots at the next
+sub-temperature are read off a quadratic fitted to ``g(x) = 1/(bᵀT(x)⁻¹b)``
+at three real points around the meeting (``g`` vanishes at the eigenvalues
+and is analytic through a double root).  The continuation of a mode's pair
+is the set of roots its roots have become.
 
 Branch cut (α < 1)
 ~~~~~~~~~~~~~~~~~~
@@ -1038,7 +1043,7 @@ def branch_links(model, temperatures, results, options: TrackingOptions | None =
     grid = _grid(model, temps, opt)
     items, owners = _interval_starts(results, grid.units, status)
     if items:
-        roots = _follow_checked(grid, items, opt)
+        roots = _follow_checked(model, grid, items, opt)
         _outcomes(grid, roots, results, owners, opt, status, continued)
     return BranchLinks(tuple(float(t) for t in temps), status, continued)
 
@@ -1072,25 +1077,57 @@ def _interval_starts(results, U, status):
     return items, owners
 
 
-def _follow_checked(grid: _Grid, items, opt: TrackingOptions) -> _Roots:
-    """Follow ``items`` (see :func:`_interval_starts`); redo those that arrived where another mode's root did.
+def _follow_checked(model, grid: _Grid, items, opt: TrackingOptions) -> _Roots:
+    """Follow ``items`` (see :func:`_interval_starts`), then redo the intervals that went wrong.
 
-    Two distinct eigenpairs cannot continue to one: one of them jumped.
-    Those owners are followed again with steps of at most 1/64 of an
-    interval and half the corrector ratio; if they still coincide they are
-    marked failed (unresolved).
+    Two distinct eigenpairs cannot continue to one: where roots of two modes
+    arrived at one eigenpair, one of them jumped, and those owners are
+    followed again with steps of at most 1/64 of an interval and half the
+    corrector ratio.  Where a root could not be followed (a step of one
+    sub-step failed), its interval is followed again on a grid
+    ``2**REFINE`` times finer.  What still fails is marked failed
+    (unresolved).
     """
     roots = _start(grid, items, opt)
     _follow(grid, roots, opt)
     redo = _jumped(roots)
-    if not redo:
+    if redo:
+        retry = _start(grid, [it for it in items if it[6] in redo], opt)
+        retry.h[:] = max(grid.units // 64, 1)
+        _follow(grid, retry, dataclasses.replace(opt, corrector_ratio=opt.corrector_ratio / 2))
+        roots = _concat([(roots, ~np.isin(roots.owner, list(redo))), (retry, None)])
+        for o in _jumped(roots):
+            roots.state[roots.owner == o] = _FAILED
+    failed = set(roots.owner[roots.state == _FAILED].tolist())
+    if not failed:
         return roots
-    retry = _start(grid, [it for it in items if it[6] in redo], opt)
-    retry.h[:] = max(grid.units // 64, 1)
-    _follow(grid, retry, dataclasses.replace(opt, corrector_ratio=opt.corrector_ratio / 2))
-    roots = _merge(roots, ~np.isin(roots.owner, list(redo)), retry)
-    for o in _jumped(roots):
-        roots.state[roots.owner == o] = _FAILED
+    parts = [(roots, ~np.isin(roots.owner, list(failed)))]
+    by_interval: dict[int, list] = {}
+    for it in items:
+        if it[6] in failed:
+            by_interval.setdefault(min(it[4], it[5]) // grid.units, []).append(it)
+    for k, its in by_interval.items():
+        parts.append((_refined(model, grid, k, its, opt), None))
+    return _concat(parts)
+
+
+#: A failed interval is followed again on a grid this many levels finer.
+REFINE = 5
+
+
+def _refined(model, grid: _Grid, k: int, items, opt: TrackingOptions) -> _Roots:
+    """Follow ``items`` across interval ``k`` (``T_k`` to ``T_{k+1}``, either way) on a finer grid of its own.
+
+    Positions come back in the units of ``grid`` (rounded).
+    """
+    fine_opt = dataclasses.replace(opt, levels=opt.levels + REFINE)
+    fine = _grid(model, grid.temperatures[k:k + 2], fine_opt)
+    Uf, U = fine.units, grid.units
+    local = [(*it[:4], (it[4] - k * U) * (Uf // U), (it[5] - k * U) * (Uf // U), it[6]) for it in items]
+    roots = _start(fine, local, fine_opt)
+    _follow(fine, roots, fine_opt)
+    roots.pos = k * U + (roots.pos * U) // Uf
+    roots.goal = k * U + (roots.goal * U) // Uf
     return roots
 
 
@@ -1147,15 +1184,15 @@ def _jumped(roots: _Roots) -> set:
     return out
 
 
-def _merge(roots: _Roots, keep, other: _Roots) -> _Roots:
-    """The rows ``keep`` of ``roots`` followed by all of ``other``."""
-    out = _Roots(np.concatenate([roots.s[keep], other.s]), np.vstack([roots.x[keep], other.x]),
-                 np.concatenate([roots.real[keep], other.real]), np.concatenate([roots.pos[keep], other.pos]),
-                 np.concatenate([roots.goal[keep], other.goal]), np.concatenate([roots.owner[keep], other.owner]))
-    out.state = np.concatenate([roots.state[keep], other.state])
-    out.met = np.concatenate([roots.met[keep], other.met])
-    out.first = np.concatenate([roots.first[keep], other.first])
-    out.note = [n for n, k in zip(roots.note, keep) if k] + list(other.note)
+def _concat(parts) -> _Roots:
+    """The rows of several root sets, ``[(roots, mask or None for all)]``, as one (for the outcomes)."""
+    rows = [(r, np.ones(len(r), dtype=bool) if keep is None else keep) for r, keep in parts]
+    cat = lambda name: np.concatenate([getattr(r, name)[keep] for r, keep in rows])
+    out = _Roots(cat("s"), np.vstack([r.x[keep] for r, keep in rows]), cat("real"), cat("pos"), cat("goal"),
+                 cat("owner"))
+    for name in ("state", "met", "first"):
+        setattr(out, name, cat(name))
+    out.note = [n for r, keep in rows for n, k in zip(r.note, keep) if k]
     return out
 
 
@@ -1249,86 +1286,151 @@ def track_modes(model, temperatures, lowest: int | None = None,
     if P == 1:
         return [first]
     grid = _grid(model, temps, opt)
-    U = grid.units
-    items = [(*root, 0, (P - 1) * U, i) for i, md in enumerate(first.modes) if not _is_cut(md)
-             for root in _mode_roots(md)]
-    seen: dict[tuple, tuple] = {}
-
-    def record(roots, rows):
-        for r in rows:
-            seen[(int(roots.pos[r]) // U, int(r))] = (complex(roots.s[r]), roots.x[r].copy(), bool(roots.real[r]))
-
-    roots = _start(grid, items, opt)
-    _follow(grid, roots, opt, record)
-    for r in np.nonzero(roots.state == _FAILED)[0]:
-        i = int(roots.owner[r])
-        k = int(roots.pos[r]) // U
-        raise ConvergenceError(f"mode {i + 1}: tracking along temperature failed between {temps[k]:g} and "
-                               f"{temps[min(k + 1, P - 1)]:g} °C: {roots.note[r]}", mode=i + 1,
-                               last=(complex(roots.s[r]), roots.x[r], float(grid.sub[roots.pos[r]])))
-    _polish_records(grid, seen, opt)
-    table = [[_tracked_mode(grid, roots, seen, first.modes[i], k, i) for i in range(K)] for k in range(P)]
+    journal = _Journal(grid.units)
+    segments = [(0, [(*root, i) for i, md in enumerate(first.modes) if not _is_cut(md) for root in _mode_roots(md)])]
+    while segments:  # each: (grid point, [(s, vector, real, representative, owner)]) followed to the end
+        k0, starts = segments.pop()
+        roots = _start(grid, [(*it[:4], k0 * grid.units, (P - 1) * grid.units, it[4]) for it in starts], opt)
+        _follow(grid, roots, opt, journal.record)
+        journal.note_cuts(grid, roots)
+        for owner, k in _first_failures(roots, grid.units).items():
+            segments += _retrack(model, grid, journal, owner, k, temps, opt)
+    journal.polish(grid, opt)
+    table = [[journal.mode(first.modes[i], k, i) for i in range(K)] for k in range(P)]
     return _results(model, temps, table, first)
 
 
-def _polish_records(grid: _Grid, seen: dict, opt: TrackingOptions):
-    """Newton's method to ``final_tol`` for every recorded root at its grid point (in place)."""
-    keys = list(seen)
-    if not keys:
-        return
-    s = np.array([seen[k][0] for k in keys])
-    x = np.array([seen[k][1] for k in keys])
-    p = np.array([k[0] * grid.units for k in keys])
-    s_p, x_p, _, conv, _ = _newton(grid.op, s, x, np.ones(len(s)), p, _normaliser(x), opt.final_tol, 4)
-    use = conv & (np.abs(s_p - s) <= 1e-6 * np.abs(s))  # unless polishing went astray
-    for j, key in enumerate(keys):
-        if use[j]:
-            real = seen[key][2]
-            seen[key] = (complex(s_p[j].real) if real else complex(s_p[j]),
-                         x_p[j].real.astype(complex) if real else x_p[j], real)
+def _first_failures(roots: _Roots, U: int) -> dict:
+    """owner → the interval in which its first root failed."""
+    out: dict[int, int] = {}
+    for r in np.nonzero(roots.state == _FAILED)[0]:
+        o, k = int(roots.owner[r]), int(roots.pos[r]) // U
+        out[o] = min(out.get(o, k), k)
+    return out
 
 
-def _tracked_mode(grid: _Grid, roots: _Roots, seen: dict, start: Mode, k: int, i: int):
-    """``(kind, roots, vectors, note)`` of tracked mode ``i`` at grid point ``k``.
+def _retrack(model, grid: _Grid, journal: "_Journal", owner: int, k: int, temps, opt: TrackingOptions):
+    """Follow tracked mode ``owner`` across interval ``k`` again, on a finer grid, from its roots at ``T_k``.
 
-    kind: ``"complex"`` (one root), ``"pair"`` (two real roots, smaller
-    magnitude first), ``"lone"`` (one real root whose partner went
-    elsewhere), ``"cut"`` (left the principal sheet; the root at the cut) or
-    ``"given"`` (not tracked: ``start`` itself).
+    Its later records are dropped; returns the segment to go on with from
+    ``T_{k+1}`` (none at the end, or when its branch reached the branch cut).
+
+    Raises
+    ------
+    ConvergenceError
+        It fails on the finer grid too.
     """
-    if _is_cut(start):
-        return ("given", start)
-    mine = np.nonzero(roots.owner == i)[0]
-    here = [r for r in mine if (k, int(r)) in seen]
-    cut = [r for r in mine if roots.state[r] == _CUT and roots.pos[r] < k * grid.units]
-    if cut and not here:
-        r = cut[0]
-        where = grid.sub[roots.pos[r]]
-        return ("cut", [complex(roots.s[r])], [roots.x[r]],
-                f"the tracked branch reached the branch cut of s^alpha (negative real axis) near {where:.4g} °C; "
-                "it has no eigenvalue on the principal sheet")
-    distinct = []
-    for r in sorted(here, key=lambda r: not roots.first[r]):
-        s, x, real = seen[(k, int(r))]
-        if not any(real == d[2] and _same_pair(s, x, d[0], d[1]) for d in distinct):
-            distinct.append((s, x, real, bool(roots.first[r])))
-    reals = [d for d in distinct if d[2]]
-    cplx = [d for d in distinct if not d[2]]
-    if len(cplx) == 1 and not reals:
-        return ("complex", [cplx[0][0]], [cplx[0][1]], "")
-    if len(reals) == 2 and not cplx:
-        pair = sorted(reals, key=lambda d: abs(d[0]))
-        return ("pair", [d[0] for d in pair], [d[1] for d in pair], "a pair of real roots (tracked)")
-    rep = next(d for d in distinct if d[3]) if any(d[3] for d in distinct) else distinct[0]
-    note = "the tracked pair's real roots parted (one went on with a root of another pair); this is the root " \
-           "vedamp reported"
-    if not rep[2]:
-        return ("complex", [rep[0]], [rep[1]], note)
-    partner = [d for d in reals if d is not rep]
-    if partner:
-        pair = sorted([rep, partner[0]], key=lambda d: abs(d[0]))
-        return ("pair", [d[0] for d in pair], [d[1] for d in pair], note)
-    return ("lone", [rep[0]], [rep[1]], note)
+    journal.forget(owner, after=k)
+    here = journal.entries(k, owner)
+    items = [(s, x[:grid.n], real, rep, k * grid.units, (k + 1) * grid.units, owner) for s, x, real, rep in here]
+    roots = _refined(model, grid, k, items, opt)
+    bad = np.nonzero(roots.state == _FAILED)[0]
+    if len(bad):
+        r = bad[0]
+        raise ConvergenceError(f"mode {owner + 1}: tracking along temperature failed between {temps[k]:g} and "
+                               f"{temps[k + 1]:g} °C: {roots.note[r]}", mode=owner + 1,
+                               last=(complex(roots.s[r]), roots.x[r], None))
+    journal.note_cuts(grid, roots)
+    done = [r for r in np.nonzero(roots.state == _DONE)[0]]
+    for r in done:
+        journal.add(k + 1, owner, roots.s[r], roots.x[r], roots.real[r], roots.first[r])
+    if not done or k + 1 == len(temps) - 1:
+        return []
+    return [(k + 1, [(s, x[:grid.n], real, rep, owner) for s, x, real, rep in journal.entries(k + 1, owner)])]
+
+
+class _Journal:
+    """The roots of every tracked mode at every grid point, and where branches reached the branch cut."""
+
+    def __init__(self, U: int):
+        self.units = U
+        self.at: dict[tuple, list] = {}  # (grid point, owner) -> [(s, x, real, representative)]
+        self.cuts: dict[int, tuple] = {}  # owner -> (first grid point after the cut, s, x, temperature)
+
+    def record(self, roots: _Roots, rows):
+        """The ``record`` callback of :func:`_follow`: rows that reached a grid point."""
+        for r in rows:
+            self.add(int(roots.pos[r]) // self.units, int(roots.owner[r]), roots.s[r], roots.x[r], roots.real[r],
+                     roots.first[r])
+
+    def add(self, k, owner, s, x, real, rep):
+        """Add a root (distinct ones only: both roots of a pair that met arrive at one complex root)."""
+        items = self.at.setdefault((int(k), int(owner)), [])
+        s, real = complex(s), bool(real)
+        for j, (s2, x2, real2, rep2) in enumerate(items):
+            if real == real2 and _same_pair(s, x, s2, x2):
+                items[j] = (s2, x2, real2, rep2 or bool(rep))
+                return
+        items.append((s, np.array(x, dtype=complex), real, bool(rep)))
+
+    def entries(self, k, owner):
+        """The distinct roots of ``owner`` at grid point ``k``, the representative first."""
+        return sorted(self.at.get((int(k), int(owner)), []), key=lambda e: not e[3])
+
+    def note_cuts(self, grid: _Grid, roots: _Roots):
+        for r in np.nonzero(roots.state == _CUT)[0]:
+            o = int(roots.owner[r])
+            k = -(-int(roots.pos[r]) // self.units)  # the next grid point
+            if o not in self.cuts or k < self.cuts[o][0]:
+                self.cuts[o] = (k, complex(roots.s[r]), roots.x[r], float(grid.sub[roots.pos[r]]))
+
+    def forget(self, owner, after):
+        """Drop ``owner``'s records (and its cut) after grid point ``after``."""
+        for key in [key for key in self.at if key[1] == owner and key[0] > after]:
+            del self.at[key]
+        if owner in self.cuts and self.cuts[owner][0] > after:
+            del self.cuts[owner]
+
+    def polish(self, grid: _Grid, opt: TrackingOptions):
+        """Newton's method to ``final_tol`` for every recorded root at its grid point (in place)."""
+        keys = [(key, j) for key, items in self.at.items() for j in range(len(items))]
+        if not keys:
+            return
+        s = np.array([self.at[key][j][0] for key, j in keys])
+        x = np.array([self.at[key][j][1] for key, j in keys])
+        p = np.array([key[0] * grid.units for key, _ in keys])
+        s_p, x_p, _, conv, _ = _newton(grid.op, s, x, np.ones(len(s)), p, _normaliser(x), opt.final_tol, 4)
+        use = conv & (np.abs(s_p - s) <= 1e-6 * np.abs(s))  # unless polishing went astray
+        for (key, j), ok, sp, xp in zip(keys, use, s_p, x_p):
+            if ok:
+                _, _, real, rep = self.at[key][j]
+                self.at[key][j] = ((complex(sp.real) if real else complex(sp)),
+                                   (xp.real.astype(complex) if real else xp), real, rep)
+
+    def mode(self, start: Mode, k: int, i: int):
+        """``(kind, roots, vectors, note)`` of tracked mode ``i`` at grid point ``k``.
+
+        kind: ``"complex"`` (one root), ``"pair"`` (two real roots, smaller
+        magnitude first), ``"lone"`` (one real root whose partner went
+        elsewhere), ``"cut"`` (left the principal sheet; the root at the
+        cut) or ``"given"`` (not tracked: ``start`` itself).
+        """
+        if _is_cut(start):
+            return ("given", start)
+        here = self.entries(k, i)
+        if not here and i in self.cuts and k >= self.cuts[i][0]:
+            _, s, x, where = self.cuts[i]
+            return ("cut", [s], [x], f"the tracked branch reached the branch cut of s^alpha (negative real axis) "
+                                     f"near {where:.4g} °C; it has no eigenvalue on the principal sheet")
+        if not here:
+            raise ConvergenceError(f"mode {i + 1}: no root tracked at grid point {k + 1}", mode=i + 1)
+        reals = [e for e in here if e[2]]
+        cplx = [e for e in here if not e[2]]
+        if len(cplx) == 1 and not reals:
+            return ("complex", [cplx[0][0]], [cplx[0][1]], "")
+        if len(reals) == 2 and not cplx:
+            pair = sorted(reals, key=lambda e: abs(e[0]))
+            return ("pair", [e[0] for e in pair], [e[1] for e in pair], "a pair of real roots (tracked)")
+        rep = here[0]
+        note = ("the tracked pair's real roots parted (one went on with a root of another pair); this is the "
+                "root vedamp reported")
+        if not rep[2]:
+            return ("complex", [rep[0]], [rep[1]], note)
+        partner = [e for e in reals if e is not rep]
+        if partner:
+            pair = sorted([rep, partner[0]], key=lambda e: abs(e[0]))
+            return ("pair", [e[0] for e in pair], [e[1] for e in pair], note)
+        return ("lone", [rep[0]], [rep[1]], note)
 
 
 def _results(model, temps, table, first: ModalResult):
