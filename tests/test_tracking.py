@@ -20,6 +20,7 @@ from scipy.optimize import linear_sum_assignment
 
 from vedamp import DamperGroup, Material, Model, Structure, WLF, make_model
 from vedamp.demo import paper_model
+from vedamp.errors import InputError
 from vedamp.exact import exact_eigenvalues
 from vedamp.modal import Mode, modes_at
 from vedamp.tracking import TrackingOptions, branch_links, branch_switches, track_modes
@@ -361,6 +362,16 @@ def test_shapes_lowest_and_trivial_grids():
     assert track_modes(model, [5.0])[0].eigenvalues.tolist() == one[0].eigenvalues.tolist()
     with pytest.raises(ValueError):
         branch_switches(model, temps, results[:2])
+    # a single point needs no temperature; a path does
+    assert not branch_switches(model, [None], modes_at(model, [None])).any()
+    assert track_modes(model, [None])[0].temperature is None
+    for bad in ([None, 10.0], [0.0, float("nan")]):
+        with pytest.raises(InputError, match="temperature"):
+            track_modes(model, bad)
+    # a repeated temperature is an interval of length zero
+    again = [18.0, 18.0, 19.0]
+    links = branch_links(paper_model("KsB", b1=10000.0), again, modes_at(paper_model("KsB", b1=10000.0), again))
+    assert list(links.status[1:, 0]) == ["same", "switch"]
 
 
 def test_descending_grid_and_coarse_levels():

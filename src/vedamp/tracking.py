@@ -44,7 +44,10 @@ continuation in whole numbers of sub-steps, never across a grid point:
 All roots of all modes (and, for :func:`branch_links`, of all intervals)
 advance together in numpy batches, each with its own step.  Two roots of
 different modes that arrive at one eigenpair mean a jump: those intervals are
-redone with small steps.
+redone with small steps.  An interval where a step of one sub-step fails is
+followed again on a grid ``2**REFINE`` times finer (one operator for that
+interval alone); what fails there is "unresolved" (:func:`branch_links`) or a
+:class:`~vedamp.errors.ConvergenceError` (:func:`track_modes`).
 
 Roots on the real axis
 ~~~~~~~~~~~~~~~~~~~~~~
@@ -86,7 +89,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConvergenceError
+from .errors import ConvergenceError, InputError
 from .modal import ModalResult, Mode, mode_count, modes_at, reduced_residuals
 # The continuation solver's Newton iteration and helpers; private there today, to become public.
 from .nep.continuation import _mac, _newton, _normaliser
@@ -155,7 +158,7 @@ class BranchLinks:
     Attributes
     ----------
     temperatures : tuple of float
-        The grid, °C.
+        The grid, °C (a single point may be None).
     status : ndarray of str, shape (P, K)
         For ``k ≥ 1``: ``"same"`` (mode *i* at ``T_k`` is the continuation of
         mode *i* at ``T_{k-1}``), ``"switch"`` (it is not) or ``"unresolved"``
@@ -194,15 +197,24 @@ class _Grid:
 
 
 def _grid(model, temperatures, opt: TrackingOptions) -> _Grid:
-    temps = np.asarray(list(temperatures), dtype=float)
-    if temps.ndim != 1 or not len(temps):
-        raise ValueError("temperatures must be a non-empty sequence of numbers")
+    """The grid ``temperatures`` (°C) refined into ``2**opt.levels`` sub-steps per interval, and its operator."""
+    temps = _temperatures(temperatures)
     U = 2 ** int(opt.levels)
     frac = np.arange(U) / U
     parts = [a + (b - a) * frac for a, b in zip(temps[:-1], temps[1:])]
     sub = np.concatenate(parts + [temps[-1:]])
     mop = model.operator(sub)
     return _Grid(temps, sub, U, mop.split, mop.n)
+
+
+def _temperatures(temperatures) -> np.ndarray:
+    """The grid as an array, °C; following along temperature needs numbers."""
+    temps = list(temperatures)
+    if not temps or any(isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating))
+                        or not math.isfinite(t) for t in temps):
+        raise InputError("temperature", f"following modes along temperature needs finite temperatures (°C), "
+                                        f"got {temps!r}")
+    return np.asarray(temps, dtype=float)
 
 
 # -- eigenpairs of the augmented operator ---------------------------------------------------------------------
@@ -1037,7 +1049,7 @@ def branch_links(model, temperatures, results, options: TrackingOptions | None =
     status = np.full((P, K), "", dtype=object)
     continued = np.full((P, K), complex(math.nan, math.nan))
     if P < 2 or K == 0:
-        return BranchLinks(tuple(float(t) for t in temps), status, continued)
+        return BranchLinks(tuple(None if t is None else float(t) for t in temps), status, continued)
     if any(len(r.modes) != K for r in results):
         raise ValueError("every result must hold the same number of modes")
     grid = _grid(model, temps, opt)
@@ -1045,7 +1057,7 @@ def branch_links(model, temperatures, results, options: TrackingOptions | None =
     if items:
         roots = _follow_checked(model, grid, items, opt)
         _outcomes(grid, roots, results, owners, opt, status, continued)
-    return BranchLinks(tuple(float(t) for t in temps), status, continued)
+    return BranchLinks(tuple(None if t is None else float(t) for t in temps), status, continued)
 
 
 def _interval_starts(results, U, status):
@@ -1279,12 +1291,13 @@ def track_modes(model, temperatures, lowest: int | None = None,
         temperatures.
     """
     opt = options or TrackingOptions()
-    temps = [float(t) for t in temperatures]
+    temps = list(temperatures)
+    if len(temps) == 1:  # nothing to follow (the temperature may be None: the materials' own)
+        return modes_at(model, temps, lowest=lowest)
+    temps = [float(t) for t in _temperatures(temps)]
     mode_count(model, lowest)
     first = modes_at(model, temps[:1], lowest=lowest)[0]
     P, K = len(temps), len(first.modes)
-    if P == 1:
-        return [first]
     grid = _grid(model, temps, opt)
     journal = _Journal(grid.units)
     segments = [(0, [(*root, i) for i, md in enumerate(first.modes) if not _is_cut(md) for root in _mode_roots(md)])]
