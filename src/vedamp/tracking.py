@@ -1102,13 +1102,13 @@ def _follow_checked(model, grid: _Grid, items, opt: TrackingOptions) -> _Roots:
     """
     roots = _start(grid, items, opt)
     _follow(grid, roots, opt)
-    redo = _jumped(roots)
+    redo = _jumped(roots, items)
     if redo:
         retry = _start(grid, [it for it in items if it[6] in redo], opt)
         retry.h[:] = max(grid.units // 64, 1)
         _follow(grid, retry, dataclasses.replace(opt, corrector_ratio=opt.corrector_ratio / 2))
         roots = _concat([(roots, ~np.isin(roots.owner, list(redo))), (retry, None)])
-        for o in _jumped(roots):
+        for o in _jumped(roots, items):
             roots.state[roots.owner == o] = _FAILED
     failed = set(roots.owner[roots.state == _FAILED].tolist())
     if not failed:
@@ -1176,12 +1176,19 @@ def _outcomes(grid: _Grid, roots: _Roots, results, owners: dict, opt: TrackingOp
         status[k, i], continued[k, i] = _outcome(roots, rows_of[o], flat_modes[o], owners[o], mac, opt)
 
 
-def _jumped(roots: _Roots) -> set:
-    """Owners of roots that arrived where a root of another mode arrived, neither having met the real axis."""
+def _jumped(roots: _Roots, items) -> set:
+    """Owners of roots that arrived where a root of another mode arrived, neither having met the real axis.
+
+    Two modes that started from one eigenvalue (``modes_at`` gave two labels
+    the same root) arrive together without a jump and are left alone.
+    """
     done = np.nonzero((roots.state == _DONE) & ~roots.met)[0]
     out = set()
     if len(done) < 2:
         return out
+    starts: dict[int, list] = {}
+    for it in items:
+        starts.setdefault(it[6], []).append(complex(it[0]))
     done = done[np.lexsort((roots.s[done].real, roots.goal[done]))]
     s, goal, owner = roots.s[done], roots.goal[done], roots.owner[done]
     # two roots a relative 1e-8 apart have real parts at most that far apart: compare neighbours in that order
@@ -1192,7 +1199,9 @@ def _jumped(roots: _Roots) -> set:
         hit = near & (np.abs(s[shift:] - s[:-shift]) <= 1e-8 * np.abs(s[:-shift])) & (owner[shift:] != owner[:-shift])
         hit[hit] &= _mac(roots.x[done[shift:][hit]], roots.x[done[:-shift][hit]]) >= SAME_VECTOR
         for j in np.nonzero(hit)[0]:
-            out.update((int(owner[j]), int(owner[j + shift])))
+            a, b = int(owner[j]), int(owner[j + shift])
+            if not any(abs(p - q) <= 1e-8 * abs(p) for p in starts.get(a, []) for q in starts.get(b, [])):
+                out.update((a, b))
     return out
 
 
