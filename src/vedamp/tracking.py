@@ -32,7 +32,7 @@ continuation in whole numbers of sub-steps, never across a grid point:
   tangent (:func:`_sqrt_model`).  Two roots that meet behave exactly so;
   on a smooth path ``τ*`` is far away and the predictor is of second order;
 - *corrector*: Newton's method on the bordered system (the continuation
-  solver's ``_newton``) at the new sub-temperature;
+  solver's :func:`~vedamp.nep.continuation.newton`) at the new sub-temperature;
 - *acceptance*: Newton converged, the corrector moved ``s`` by at most
   ``corrector_ratio`` of the predicted move (the vector likewise) — a jump to
   another branch needs that branch within this distance of the prediction —
@@ -90,9 +90,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConvergenceError, InputError
-from .modal import ModalResult, Mode, mode_count, modes_at, reduced_residuals
-# The continuation solver's Newton iteration and helpers; private there today, to become public.
-from .nep.continuation import _mac, _newton, _normaliser
+from .assembly import reduced_residuals
+from .modal import ModalResult, Mode, mode_count, modes_at
+
+from .nep.continuation import newton
+from .nep.vectors import mac, normaliser
 from .nep.split import batched_solve
 from .response import sum_of_drifts_at
 
@@ -268,7 +270,7 @@ def _augmented(grid: _Grid, s, p, q_struct, opt: TrackingOptions):
     x[real] = _realified(x[real])
     if not ok.all():  # no vector from inverse iteration: Newton's method from the structural part
         bad = np.nonzero(~ok)[0]
-        s_p, x_p, _, conv, _ = _newton(op, s[bad], x[bad], np.ones(len(bad)), p[bad], _normaliser(x[bad]),
+        s_p, x_p, _, conv, _ = newton(op, s[bad], x[bad], np.ones(len(bad)), p[bad], normaliser(x[bad]),
                                        opt.final_tol, 10)
         use = conv & (np.abs(s_p - s[bad]) <= 1e-8 * np.abs(s[bad]))
         x[bad[use]] = x_p[use]
@@ -436,7 +438,7 @@ def _round(grid: _Grid, roots: _Roots, a, opt: TrackingOptions):
     hh[near] = np.minimum(hh[near], np.maximum(1, np.floor(0.9 * ahead[near]))).astype(int)
     s0, x0 = roots.s[a], roots.x[a]
     # tangent: one Newton step at the neighbouring sub-temperature (a finite difference over a sub-step)
-    s_u, x_u, _, ok_u, _ = _newton(op, s0, x0, np.ones(len(a)), pos + step_dir, _normaliser(x0), 1.0, 1)
+    s_u, x_u, _, ok_u, _ = newton(op, s0, x0, np.ones(len(a)), pos + step_dir, normaliser(x0), 1.0, 1)
     ds, dx = s_u - s0, x_u - x0
     units = _pair_units(op, roots, a, ok_u, opt)
     single = np.ones(len(a), dtype=bool)
@@ -451,10 +453,10 @@ def _round(grid: _Grid, roots: _Roots, a, opt: TrackingOptions):
     pairs = _pair_guesses(roots, a, units, hh, step_dir, ds, dx)
     parts = [plain, jump, pairs]
     sizes = np.cumsum([0] + [len(part[0]) for part in parts])
-    s_c, x_c, _, conv, _ = _newton(op, np.concatenate([part[0] for part in parts]),
+    s_c, x_c, _, conv, _ = newton(op, np.concatenate([part[0] for part in parts]),
                                    np.vstack([part[1] for part in parts]), np.ones(sizes[-1]),
                                    np.concatenate([part[2] for part in parts]),
-                                   _normaliser(np.vstack([x0[one], jump[1], pairs[1]])), opt.path_tol, opt.max_newton)
+                                   normaliser(np.vstack([x0[one], jump[1], pairs[1]])), opt.path_tol, opt.max_newton)
     got = [(s_c[lo:hi], x_c[lo:hi], conv[lo:hi]) for lo, hi in zip(sizes[:-1], sizes[1:])]
     crossed = _cross_accept(roots, a[one[cross]], jump, *got[1], opt)
     paired = _pair_accept(grid, roots, a, units, pairs, *got[2], opt)
@@ -585,7 +587,7 @@ def _pair_accept(grid: _Grid, roots: _Roots, a, units, pairs, r, xr, conv, opt: 
     M = len(units)
     unit = info["unit"]
     r = r.copy()
-    good = conv & (_mac(xr, starts) >= opt.min_mac)
+    good = conv & (mac(xr, starts) >= opt.min_mac)
     real_guess = guesses.imag == 0
     r[real_guess] = r[real_guess].real
     xr[real_guess] = xr[real_guess].real
@@ -689,7 +691,7 @@ def _accept(grid, roots, a, hh, plain, s_c, x_c, conv, ok_u, ds, opt):
         ratio = np.maximum(np.abs(s_c - s_pred) / tol_s, np.linalg.norm(x_c - x_pred, axis=1) / tol_x)
     ratio = np.where(np.isfinite(ratio), ratio, np.inf)
     ok = conv & ok_u & (ratio <= 1.0) & np.isfinite(s_pred)
-    ok &= _mac(x_c, x0) >= opt.min_mac
+    ok &= mac(x_c, x0) >= opt.min_mac
     ok &= real | (s_c.imag > 1e-9 * np.abs(s_c))
     pos_prev = roots.prev_pos[a].copy()  # a predictor with an earlier point is of second order
     acc = a[ok]
@@ -777,7 +779,7 @@ def _cross_accept(roots: _Roots, a, jump, r, xr, conv, opt):
     r, xr = r.copy(), xr.copy()
     to_real = ~real[rows]
     r[to_real], xr[to_real] = r[to_real].real, xr[to_real].real
-    good = conv & (np.abs(r - guesses) <= half[rows] / 3.0) & (_mac(xr, start) >= opt.min_mac)
+    good = conv & (np.abs(r - guesses) <= half[rows] / 3.0) & (mac(xr, start) >= opt.min_mac)
     good &= to_real | (r.imag > 1e-9 * np.abs(r))
     ok = np.ones(len(a), dtype=bool)
     np.logical_and.at(ok, rows, good)
@@ -878,22 +880,22 @@ def _roots_near(grid, centre, w, b, p, x_old, was_real, opt):
         if was_real:  # the continuation of a real root: the guess nearest to where it was heading
             guesses = guesses[np.argsort(np.abs(guesses - centre))][:1]
         start = np.tile(b, (len(guesses), 1))
-        r, xr, _, conv, _ = _newton(op, guesses.astype(complex), start, np.ones(len(guesses)),
-                                    np.full(len(guesses), p), _normaliser(start), opt.path_tol, opt.max_newton)
+        r, xr, _, conv, _ = newton(op, guesses.astype(complex), start, np.ones(len(guesses)),
+                                    np.full(len(guesses), p), normaliser(start), opt.path_tol, opt.max_newton)
         r, xr = r.real, xr.real.astype(complex)
         good = conv & (np.abs(r - guesses) <= 0.5 * max(gap, 1e-12 * abs(centre)) + 0.25 * w)
-        good &= _mac(xr, start) >= opt.min_mac
+        good &= mac(xr, start) >= opt.min_mac
         if not good.all() or (len(r) == 2 and abs(r[0] - r[1]) <= 1e-9 * abs(centre)):
             return None
         return "real", [(complex(r[j]), xr[j]) for j in range(len(r))]
     guess = complex(centre - B / (2 * A), math.sqrt(-disc) / (2 * abs(A)))
     start = x_old[None, :]
-    sc, xc, _, conv, _ = _newton(op, np.array([guess]), start, np.ones(1), np.array([p]), _normaliser(start),
+    sc, xc, _, conv, _ = newton(op, np.array([guess]), start, np.ones(1), np.array([p]), normaliser(start),
                                  opt.path_tol, opt.max_newton)
     sc = complex(sc[0])
     if not conv[0] or sc.imag <= 1e-9 * abs(sc) or abs(sc - guess) > 0.5 * guess.imag + 0.25 * w:
         return None
-    if _mac(xc, start)[0] < opt.min_mac:
+    if mac(xc, start)[0] < opt.min_mac:
         return None
     return "complex", [(sc, xc[0])]
 
@@ -941,7 +943,7 @@ SAME_VECTOR = 0.99
 
 def _same_pair(s1, x1, s2, x2) -> bool:
     """One eigenpair reached twice: eigenvalues within 1e-8 (relative) and eigenvectors alike."""
-    return abs(s1 - s2) <= 1e-8 * abs(s1) and _mac(x1[None, :], x2[None, :])[0] >= SAME_VECTOR
+    return abs(s1 - s2) <= 1e-8 * abs(s1) and mac(x1[None, :], x2[None, :])[0] >= SAME_VECTOR
 
 
 def _end_roots(roots: _Roots, rows):
@@ -955,10 +957,10 @@ def _end_roots(roots: _Roots, rows):
     return out
 
 
-def _outcome(roots: _Roots, rows, target: Mode, backward: bool, mac, opt: TrackingOptions):
+def _outcome(roots: _Roots, rows, target: Mode, backward: bool, similarity, opt: TrackingOptions):
     """``(status, continued)`` of one mode over one interval from its followed roots ``rows``.
 
-    ``mac[r]`` is the MAC of root ``r``'s structural vector with ``target``'s.
+    ``similarity[r]`` is the MAC of root ``r``'s structural vector with ``target``'s.
     """
     nan = complex(math.nan, math.nan)
     rows = [r for r in rows if roots.state[r] != _MERGED]
@@ -980,7 +982,7 @@ def _outcome(roots: _Roots, rows, target: Mode, backward: bool, mac, opt: Tracki
         continued = complex(roots.s[r])
         if target.overdamped:
             return SWITCH, continued
-        same = rel(continued, complex(target.eigenvalue)) and mac[r] >= opt.match_mac
+        same = rel(continued, complex(target.eigenvalue)) and similarity[r] >= opt.match_mac
         return (SAME if same else SWITCH), continued
     if len(real) == 2 and not cplx:
         pair = sorted((roots.s[r].real for r in real), key=abs)
@@ -1156,7 +1158,7 @@ def _outcomes(grid: _Grid, roots: _Roots, results, owners: dict, opt: TrackingOp
     vectors = np.array([m.vector for m in flat_modes], dtype=complex)
     overdamped = np.array([m.overdamped for m in flat_modes], dtype=bool)
     owner = roots.owner
-    mac = _mac(roots.x[:, :grid.n], vectors[owner])
+    similarity = mac(roots.x[:, :grid.n], vectors[owner])
     count = np.bincount(owner, minlength=len(flat_modes))
     backward = np.zeros(len(flat_modes), dtype=bool)
     backward[list(owners)] = list(owners.values())
@@ -1164,7 +1166,7 @@ def _outcomes(grid: _Grid, roots: _Roots, results, owners: dict, opt: TrackingOp
     r = np.nonzero(simple)[0]
     o = owner[r]
     same = ~overdamped[o] & (np.abs(roots.s[r] - values[o]) <= opt.match_tol * np.abs(values[o]))
-    same &= mac[r] >= opt.match_mac
+    same &= similarity[r] >= opt.match_mac
     status.flat[o] = np.where(same, SAME, SWITCH)
     continued.flat[o] = roots.s[r]
     rest = sorted(set(owners) - set(o.tolist()))
@@ -1173,7 +1175,7 @@ def _outcomes(grid: _Grid, roots: _Roots, results, owners: dict, opt: TrackingOp
         rows_of.setdefault(int(owner[row]), []).append(int(row))
     for o in rest:
         k, i = divmod(o, K)
-        status[k, i], continued[k, i] = _outcome(roots, rows_of[o], flat_modes[o], owners[o], mac, opt)
+        status[k, i], continued[k, i] = _outcome(roots, rows_of[o], flat_modes[o], owners[o], similarity, opt)
 
 
 def _jumped(roots: _Roots, items) -> set:
@@ -1197,7 +1199,7 @@ def _jumped(roots: _Roots, items) -> set:
         if not near.any():
             break
         hit = near & (np.abs(s[shift:] - s[:-shift]) <= 1e-8 * np.abs(s[:-shift])) & (owner[shift:] != owner[:-shift])
-        hit[hit] &= _mac(roots.x[done[shift:][hit]], roots.x[done[:-shift][hit]]) >= SAME_VECTOR
+        hit[hit] &= mac(roots.x[done[shift:][hit]], roots.x[done[:-shift][hit]]) >= SAME_VECTOR
         for j in np.nonzero(hit)[0]:
             a, b = int(owner[j]), int(owner[j + shift])
             if not any(abs(p - q) <= 1e-8 * abs(p) for p in starts.get(a, []) for q in starts.get(b, [])):
@@ -1411,7 +1413,7 @@ class _Journal:
         s = np.array([self.at[key][j][0] for key, j in keys])
         x = np.array([self.at[key][j][1] for key, j in keys])
         p = np.array([key[0] * grid.units for key, _ in keys])
-        s_p, x_p, _, conv, _ = _newton(grid.op, s, x, np.ones(len(s)), p, _normaliser(x), opt.final_tol, 4)
+        s_p, x_p, _, conv, _ = newton(grid.op, s, x, np.ones(len(s)), p, normaliser(x), opt.final_tol, 4)
         use = conv & (np.abs(s_p - s) <= 1e-6 * np.abs(s))  # unless polishing went astray
         for (key, j), ok, sp, xp in zip(keys, use, s_p, x_p):
             if ok:
