@@ -333,3 +333,39 @@ def test_paper_study(tmp_path):
             s1 = spectrum[np.argmin(np.abs(np.abs(spectrum) - 6.4))]  # near the first frequency
             gammas.append(-s1.real / abs(s1))
         assert int(np.argmax(gammas)) == 0
+
+
+def test_sweeps_flag_labels_that_change_branch():
+    """Issue 10 item 3: figure 6's b1 = 10000 kg hands mode 5, 4 and 1 over at 3, 4 and 19 °C (vedamp.tracking checks
+    the handover against exact spectra followed on fine grids); b1 = 3000 kg has none; chunks see their neighbours."""
+    temps = np.linspace(-10.0, 60.0, 71)
+    res = sweep(paper_model("KsB"), temps, vary={"b1": [3000.0, 10000.0]})
+    flagged = {(row[0], row[1], int(i) + 1) for row, flags in zip(res.data, res.switches) for i in np.nonzero(flags)[0]}
+    assert flagged == {(10000.0, 3.0, 5), (10000.0, 4.0, 4), (10000.0, 19.0, 1)}
+    assert res.switched == 3 and res.table_columns()[-1] == "branch_switch"
+    chunked = sweep(paper_model("KsB"), temps, vary={"b1": [10000.0]}, chunk_size=7)
+    np.testing.assert_array_equal(chunked.switches, res.switches[71:])
+    text = res.to_csv()
+    cells = [line.rsplit(",", 1)[1] for line in text.splitlines()[1:]]
+    assert sorted(c for c in cells if c) == ["1", "4", "5"]
+    # tracked: mode 1 goes on continuously through 19 °C, where the label jumps
+    tracked = sweep(paper_model("KsB"), temps, vary={"b1": [10000.0]}, track=True)
+    g_label, g_track = res.column("damping_ratio_1")[71:], tracked.column("damping_ratio_1")
+    k = int(np.argmax(temps == 19.0))
+    assert g_label[k] / g_label[k - 1] > 1.5 and 0.8 < g_track[k] / g_track[k - 1] < 1.0
+    np.testing.assert_allclose(g_track[:k], g_label[:k], rtol=1e-9)  # the same branch before the handover
+    assert tracked.tracked and not tracked.switched
+
+
+def test_output_files_keep_the_switches_across_a_resume(tmp_path):
+    out = tmp_path / "s.csv"
+    temps = np.linspace(15.0, 22.0, 8)
+    full = sweep(paper_model("KsB"), temps, vary={"b1": [10000.0]}, output=out)
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[-3:] == ["branch_switch", "status", "fingerprint"]
+    lines = out.read_text().splitlines()
+    out.write_text("\n".join(lines[:6]) + "\n")
+    resumed = sweep(paper_model("KsB"), temps, vary={"b1": [10000.0]}, output=out, resume=True)
+    np.testing.assert_array_equal(resumed.switches, full.switches)
+    assert resumed.switches.any()
+    np.testing.assert_array_equal(SweepResult.from_csv(out).switches, full.switches)

@@ -331,11 +331,17 @@ def _local_executor(workers: int, quiet: bool):
 @click.option("--on-error", "on_error", type=click.Choice(["skip", "raise"]), default="skip", show_default=True,
               help="skip: a point the solver cannot do gets an empty row and a status (exit 1 at the end); "
                    "raise: stop there.")
-def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error):
+@click.option("--track", is_flag=True,
+              help="Follow each branch continuously along temperature from the first temperature (MAC-based) "
+                   "instead of labelling every point by itself.")
+def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error, track):
     """Sweep MODEL over temperatures and any model parameters.
 
     CSV columns: the varied parameters, temperature, omega_1..n,
-    damping_ratio_1..n, sum_of_drifts (n = K with --lowest K), status.
+    damping_ratio_1..n, sum_of_drifts (n = K with --lowest K); then
+    branch_switch where a mode's label hands over to another branch, and
+    status where a point was skipped (--output files always have both, and
+    a fingerprint).
     """
     from .files import OutputLock, check_output
     from .studies import sweep as run_sweep
@@ -364,7 +370,7 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         if lock is not None:
             lock.acquire()
         result = run_sweep(m, temps, axes, executor=executor, chunk_size=chunk, progress=progress,
-                           output=output, resume=resume, lowest=lowest, on_error=on_error)
+                           output=output, resume=resume, lowest=lowest, on_error=on_error, track=track)
     except InputError as err:
         if err.field in axes or err.field.startswith(("dampers", "layers", "structure", "materials")):
             raise InputError(f"--vary {err.field}", err.message) from None
@@ -386,6 +392,9 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     if targets is not None:
         result.plot(plot_path, title=f"vedamp sweep of {os.path.basename(model)} (first two modes; "
                                      f"γ > 1: overdamped pair)")
+    if result.switched and not quiet:
+        click.echo(f"vedamp: note: at {result.switched} of {len(result)} points a mode's label hands over to another "
+                   "branch (see the branch_switch column; --track follows the branches)", err=True)
     if result.skipped:
         click.echo(f"vedamp: {result.skipped} of {len(result)} points skipped (see the status column)", err=True)
         sys.exit(EXIT_SOLVER_ERROR)

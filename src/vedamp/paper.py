@@ -29,7 +29,7 @@ from .rheology import MODELS
 from .errors import InputError
 from .files import atomic_write
 from .results import csv_text
-from .studies import sweep
+from .studies import sweep, switch_text
 
 __all__ = ["PaperStudy", "run_paper", "TEMPERATURES", "B1_VALUES", "ALPHAS", "B1_RANGE"]
 
@@ -44,7 +44,8 @@ B1_RANGE = np.linspace(250.0, 10000.0, 40)
 #: Temperature of figure 7 and of the placement study, °C (the reference temperature).
 T_REFERENCE = 12.0
 
-PARAMETERS_NOTE = ("unless varied: 5 storeys, m = 5000 kg, k = 2600 kN/m; k0 = 400 kN/m, c0 = 40 kN·s/m at 12 °C, "
+PARAMETERS_NOTE = ("x: mode i's label is not the continuation of the point before (it hands over to another branch)\n"
+                   "unless varied: 5 storeys, m = 5000 kg, k = 2600 kN/m; k0 = 400 kN/m, c0 = 40 kN·s/m at 12 °C, "
                    "b1 = 3000 kg, α = 1; Deltane 350 (C1 = 6.71, C2 = 135)")
 
 
@@ -90,14 +91,30 @@ def _critical(ax):
     ax.axhline(1.0, color="0.5", lw=0.8, ls=":", label="critical damping (γ = 1)")
 
 
+#: How :func:`_mark_switches` draws a row whose mode label changed branch.
+SWITCH_STYLE = dict(marker="x", color="k", ls="none", ms=7, mew=1.5, zorder=5)
+SWITCH_LABEL = "label hands over to another branch"
+
+
+def _mark_switches(ax, x, y, flags):
+    """Mark the points of a curve where mode i's label is not the continuation of the point before."""
+    flags = np.asarray(flags, dtype=bool)
+    if flags.any():
+        labelled = SWITCH_LABEL in ax.get_legend_handles_labels()[1]
+        ax.plot(np.asarray(x)[flags], np.asarray(y)[flags], label=None if labelled else SWITCH_LABEL,
+                **SWITCH_STYLE)
+
+
 def _damping_panels(result, x, key, values, label, xlabel, log):
-    """γ₁ and γ₂ of a sweep against column ``x``, one line per value of column ``key``."""
+    """γ₁ and γ₂ of a sweep against column ``x``, one line per value of column ``key``; label switches marked."""
     fig, axes = _pyplot().subplots(1, 2, figsize=(11, 4.2))
     for i, ax in enumerate(axes, start=1):
         for value in values:
             rows = result.column(key) == value
             plot = ax.semilogy if log else ax.plot
-            plot(result.column(x)[rows], result.column(f"damping_ratio_{i}")[rows], label=label(value))
+            xs, ys = result.column(x)[rows], result.column(f"damping_ratio_{i}")[rows]
+            plot(xs, ys, label=label(value))
+            _mark_switches(ax, xs, ys, result.switches[rows, i - 1])
         ax.set_xlabel(xlabel)
         ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
         ax.grid(True, which="both" if log else "major", alpha=0.3)
@@ -156,6 +173,8 @@ def figures_4_and_5(out: Path, run: dict) -> list:
     for name, res in by_model.items():
         a1.plot(res.column("temperature"), res.column("omega_1"), label=name)
         a2.semilogy(res.column("temperature"), res.column("sum_of_drifts"), label=name)
+        for ax, col in ((a1, "omega_1"), (a2, "sum_of_drifts")):
+            _mark_switches(ax, res.column("temperature"), res.column(col), res.switches[:, 0])
     a1.set_ylabel(r"first natural frequency $\omega_1$ [rad/s]")
     a2.set_ylabel(r"sum of drifts $S_m(\omega_1)$ [s²]")
     for ax in (a1, a2):
@@ -168,6 +187,7 @@ def figures_4_and_5(out: Path, run: dict) -> list:
     for i, ax in enumerate(axes, start=1):
         for name, res in by_model.items():
             ax.semilogy(res.column("temperature"), res.column(f"damping_ratio_{i}"), label=name)
+            _mark_switches(ax, res.column("temperature"), res.column(f"damping_ratio_{i}"), res.switches[:, i - 1])
         _critical(ax)
         ax.set_xlabel("temperature T [°C]")
         ax.set_ylabel(rf"damping ratio $\gamma_{i}$ [–]")
@@ -183,9 +203,9 @@ def figure_6(out: Path, run: dict) -> list:
     """Figure 6: γ₁, γ₂ of KsB against temperature for several inertances; its files."""
     res = sweep(paper_model("KsB"), TEMPERATURES, vary={"dampers[1].b1": B1_VALUES}, **run)
     files = [_write_table(out / "fig6_damping_ratios_b1.csv", ["b1", "temperature", "damping_ratio_1",
-                                                               "damping_ratio_2"],
+                                                               "damping_ratio_2", "branch_switch"],
                           zip(res.column("dampers[1].b1"), res.column("temperature"), res.column("damping_ratio_1"),
-                              res.column("damping_ratio_2")))]
+                              res.column("damping_ratio_2"), map(switch_text, res.switches)))]
     fig = _damping_panels(res, "temperature", "dampers[1].b1", B1_VALUES, lambda b1: f"$b_1$ = {b1:g} kg",
                           "temperature T [°C]", log=True)
     files += _finish(fig, out, "fig6_damping_ratios_b1",

@@ -38,6 +38,9 @@ __all__ = ["SweepResult", "sweep", "set_parameter", "result_columns", "parse_var
 #: solution about a millisecond a row.
 MAX_ROWS = 2_000_000
 
+#: Text columns of a sweep's CSV (after the numbers).
+TEXT_COLUMNS = ("branch_switch", "status", "fingerprint")
+
 #: The ``status`` of a row that was solved.
 OK = "ok"
 #: ``on_error`` choices of :func:`sweep`.
@@ -71,16 +74,29 @@ class SweepResult(Result):
         Per row: ``"ok"``, or why the point was skipped.  The CSV form
         (:meth:`to_csv`) has it as a last column ``status`` when a point was
         skipped (a sweep's ``output`` file always has it).
+    switches : ndarray of bool, shape (rows, n_modes)
+        Where the label "mode i" is not the continuation along temperature of
+        mode i at the temperature before (:func:`vedamp.tracking.branch_switches`):
+        a label that handed over to another branch.  The CSV form has a column
+        ``branch_switch`` (the mode numbers, space-separated) when one did.
+    tracked : bool
+        The rows follow each branch from the first temperature
+        (:func:`vedamp.tracking.track_modes`) instead of labelling each
+        point by itself.
     """
 
     columns: tuple
     data: np.ndarray
     parameters: tuple = ()
     status: tuple = field(default=())
+    switches: np.ndarray | None = field(default=None)
+    tracked: bool = False
 
     def __post_init__(self):
         if len(self.status) != len(self.data):
             object.__setattr__(self, "status", (OK,) * len(self.data))
+        if self.switches is None or np.shape(self.switches) != (len(self.data), self.n_modes):
+            object.__setattr__(self, "switches", np.zeros((len(self.data), self.n_modes), dtype=bool))
 
     @property
     def n_modes(self) -> int:
@@ -91,6 +107,11 @@ class SweepResult(Result):
     def skipped(self) -> int:
         """Number of rows whose point was skipped."""
         return sum(1 for s in self.status if s != OK)
+
+    @property
+    def switched(self) -> int:
+        """Number of rows where some mode's label changed branch."""
+        return int(np.sum(np.any(self.switches, axis=1)))
 
     def __len__(self):
         return len(self.data)
@@ -104,14 +125,19 @@ class SweepResult(Result):
 
     # -- the Result interface
     def table_columns(self) -> list[str]:
-        """:attr:`columns`, then ``status`` if a point was skipped."""
-        return [*self.columns, "status"] if self.skipped else list(self.columns)
+        """:attr:`columns`, then ``branch_switch`` if a label changed branch and ``status`` if a point was
+        skipped."""
+        return [*self.columns] + (["branch_switch"] if self.switched else []) + (["status"] if self.skipped else [])
 
     def table_rows(self) -> list:
-        """One row per grid point (its status last if a point was skipped)."""
-        if not self.skipped:
+        """One row per grid point (then its switched modes and its status, where those columns are)."""
+        if not (self.switched or self.skipped):
             return list(self.data)
-        return [[*row, status] for row, status in zip(self.data, self.status)]
+        out = []
+        for row, flags, status in zip(self.data, self.switches, self.status):
+            extra = ([switch_text(flags)] if self.switched else []) + ([status] if self.skipped else [])
+            out.append([*row, *extra])
+        return out
 
     def summary(self) -> str:
         """``71 rows (b1 × temperature), 5 modes, 0 skipped``."""
@@ -129,12 +155,18 @@ class SweepResult(Result):
         widths = [max(12, len(heads.get(c, c))) for c in show]
         lines = ["  ".join(f"{heads.get(c, c):>{w}}" for c, w in zip(show, widths))]
         idx = [self.columns.index(c) for c in show]
-        for row, status in list(zip(self.data, self.status))[:max_rows]:
+        for row, flags, status in list(zip(self.data, self.switches, self.status))[:max_rows]:
             cells = "  ".join(f"{row[i]:>{w}.6g}" if np.isfinite(row[i]) else f"{'-':>{w}}"
                               for i, w in zip(idx, widths))
-            lines.append(cells + ("" if status == OK else f"  skipped: {status}"))
+            note = "" if status == OK else f"  skipped: {status}"
+            if flags.any():
+                note += f"  label changed branch: mode {switch_text(flags)}"
+            lines.append(cells + note)
         if len(self.data) > max_rows:
             lines.append(f"… {len(self.data) - max_rows} more rows (use --format csv)")
+        if self.switched:
+            lines.append("(mode i of a row whose label changed branch is not the continuation along temperature "
+                         "of mode i the row before; --track follows the branches instead)")
         return "\n".join(lines)
 
     def plot(self, path=None, x=None, title=None):
@@ -149,14 +181,30 @@ class SweepResult(Result):
 
         ``parameters`` defaults to the columns before ``temperature``.
         """
-        header, data, texts = read_csv(path, text_columns=("status", "fingerprint"))
+        header, data, texts = read_csv(path, text_columns=TEXT_COLUMNS)
         if "temperature" not in header:
             raise InputError(str(path), "is not a sweep table (no temperature column)")
-        keep = [i for i, c in enumerate(header) if c not in ("status", "fingerprint")]
+        keep = [i for i, c in enumerate(header) if c not in TEXT_COLUMNS]
         columns = tuple(header[i] for i in keep)
         params = tuple(columns[:columns.index("temperature")]) if parameters is None else tuple(parameters)
         status = tuple(texts["status"]) if "status" in texts else ()
-        return cls(columns, data[:, keep], params, status)
+        n = sum(1 for c in columns if c.startswith("omega_"))
+        switches = (np.array([switch_flags(t, n) for t in texts["branch_switch"]]).reshape(-1, n)
+                    if "branch_switch" in texts else None)
+        return cls(columns, data[:, keep], params, status, switches)
+
+
+def switch_text(flags) -> str:
+    """The modes (1-based, space-separated) whose flag is set: the ``branch_switch`` cell."""
+    return " ".join(str(i + 1) for i in np.nonzero(flags)[0])
+
+
+def switch_flags(text: str, n: int) -> np.ndarray:
+    """The flags of a ``branch_switch`` cell, shape (n,)."""
+    flags = np.zeros(n, dtype=bool)
+    for word in str(text).split():
+        flags[int(word) - 1] = True
+    return flags
 
 
 # -- the grid --------------------------------------------------------------------------------------------------
@@ -254,37 +302,112 @@ def _row(result) -> list:
     return [result.temperature, *result.omega, *result.damping_ratio, result.sum_of_drifts]
 
 
-def _solve_chunk(model, temperatures, options=None, lowest=None, skip=False):
-    """Rows ``temperature, omega_1..n, damping_ratio_1..n, sum_of_drifts`` and their statuses for one model.
+@dataclass(frozen=True)
+class ChunkResult:
+    """The rows of one task of a sweep.
 
-    Module-level so that process pools and Dask workers can run it.  When the
-    batch fails, each temperature is solved alone, so that one hard point
-    costs only its own row (``skip``) or is named in the error.
-
-    Returns
-    -------
-    (ndarray, list of str)
-        Rows (NaN where skipped) and statuses.
+    Attributes
+    ----------
+    rows : ndarray, shape (T, 2 + 2n)
+        ``temperature, omega_1..n, damping_ratio_1..n, sum_of_drifts`` (NaN where skipped).
+    status : list of str
+        ``"ok"`` or why the point was skipped.
+    switches : ndarray of bool, shape (T, n)
+        Labels that changed branch since the temperature before.
     """
-    from .modal import mode_count, modes, modes_at
+
+    rows: np.ndarray
+    status: list
+    switches: np.ndarray
+
+
+def _labelled(model, temperatures, options, lowest, skip):
+    """``modes_at`` at each temperature (None where it failed and ``skip``), and the statuses.
+
+    When the batch fails, each temperature is solved alone, so that one hard
+    point costs only its own row (``skip``) or is named in the error.
+    """
+    from .modal import modes, modes_at
 
     try:
-        results = modes_at(model, list(temperatures), options, lowest)
-        return np.array([_row(r) for r in results]), [OK] * len(results)
+        results = modes_at(model, temperatures, options, lowest)
+        return list(results), [OK] * len(results)
     except ConvergenceError:
         pass
-    width = 2 + 2 * mode_count(model, lowest)
-    rows, status = [], []
+    results, status = [], []
     for T in temperatures:
         try:
-            rows.append(_row(modes(model, T, options, lowest)))
+            results.append(modes(model, T, options, lowest))
             status.append(OK)
         except ConvergenceError as err:
             if not skip:
                 raise
-            rows.append([T] + [math.nan] * (width - 1))
+            results.append(None)
             status.append(f"solver did not converge: {err}")
-    return np.array(rows, dtype=float), status
+    return results, status
+
+
+def _switches(model, temperatures, results, n: int) -> np.ndarray:
+    """Branch switches between neighbouring solved temperatures (dense models; sparse ones are not checked)."""
+    from .tracking import branch_switches
+
+    flags = np.zeros((len(results), n), dtype=bool)
+    if model.sparse:
+        return flags
+    start = 0
+    while start < len(results):
+        stop = start
+        while stop < len(results) and results[stop] is not None:
+            stop += 1
+        if stop - start > 1:
+            flags[start:stop] = branch_switches(model, temperatures[start:stop], results[start:stop])
+        start = stop + 1
+    return flags
+
+
+def _solve_chunk(model, temperatures, options=None, lowest=None, skip=False, previous=None, track=False):
+    """The rows of one model at some temperatures (:class:`ChunkResult`).
+
+    Module-level so that process pools and Dask workers can run it.
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float
+    options, lowest
+        As for :func:`vedamp.modes_at`.
+    skip : bool
+        A point the solver cannot do gets a row of NaN and a status instead
+        of raising :class:`ConvergenceError`.
+    previous : float, optional
+        The sweep's temperature before the first of these (its labels are
+        compared with the first's for branch switches).
+    track : bool
+        Follow each branch from the first temperature
+        (:func:`vedamp.tracking.track_modes`) instead of labelling each point.
+    """
+    from .modal import mode_count
+
+    n = mode_count(model, lowest)
+    temps = [float(t) for t in temperatures]
+    if track:
+        from .tracking import track_modes
+
+        try:
+            results, status = list(track_modes(model, temps, lowest)), [OK] * len(temps)
+        except ConvergenceError as err:
+            if not skip:
+                raise
+            results, status = [None] * len(temps), [f"branch not followed: {err}"] * len(temps)
+        switches = np.zeros((len(temps), n), dtype=bool)
+    else:
+        lead = [] if previous is None else [float(previous)]
+        results, status = _labelled(model, lead + temps, options, lowest, skip)
+        switches = _switches(model, lead + temps, results, n)[len(lead):]
+        results, status = results[len(lead):], status[len(lead):]
+    rows = np.array([_row(r) if r is not None else [T] + [math.nan] * (1 + 2 * n) for r, T in zip(results, temps)],
+                    dtype=float)
+    return ChunkResult(rows, status, switches)
 
 
 class _Table:
@@ -295,6 +418,7 @@ class _Table:
         self.columns = columns
         self.data = np.full((grid.rows, len(columns)), np.nan)
         self.status = [""] * grid.rows
+        self.switches = np.zeros((grid.rows, sum(1 for c in columns if c.startswith("omega_"))), dtype=bool)
         self.done = np.zeros(grid.rows, dtype=bool)
         n_t = len(grid.temperatures)
         for k, point in enumerate(grid.points):
@@ -306,8 +430,8 @@ class _Table:
 
     def restore(self):
         """Mark the rows of ``output`` that belong to this sweep as done (resume); refuse another sweep's file."""
-        header, rows, texts = read_csv(self.output, text_columns=("status", "fingerprint"))
-        if tuple(c for c in header if c not in ("status", "fingerprint")) != tuple(self.columns):
+        header, rows, texts = read_csv(self.output, text_columns=TEXT_COLUMNS)
+        if tuple(c for c in header if c not in TEXT_COLUMNS) != tuple(self.columns):
             raise InputError("resume", f"{self.output} has columns {','.join(header)}, "
                                        f"not those of this sweep ({','.join(self.columns)})")
         prints = set(texts.get("fingerprint", []))
@@ -318,26 +442,29 @@ class _Table:
             raise InputError("resume", f"{self.output} holds rows of another model or grid (fingerprint "
                                        f"{sorted(prints)[0]}, this sweep's {self.fingerprint}): give another "
                                        "--output or the same model and grid")
-        keep = [i for i, c in enumerate(header) if c not in ("status", "fingerprint")]
+        keep = [i for i, c in enumerate(header) if c not in TEXT_COLUMNS]
         status = texts.get("status", [OK] * len(rows))
-        index = {tuple(row[keep][:self.n_keys]): (row[keep], st) for row, st in zip(rows, status)}
+        n = self.switches.shape[1]
+        flags = [switch_flags(t, n) for t in texts.get("branch_switch", [""] * len(rows))]
+        index = {tuple(row[keep][:self.n_keys]): (row[keep], st, fl) for row, st, fl in zip(rows, status, flags)}
         for i in range(len(self.data)):
             found = index.get(tuple(self.data[i, :self.n_keys]))
             if found is not None and found[1] == OK:
-                self.data[i], self.status[i], self.done[i] = found[0], OK, True
+                self.data[i], self.status[i], self.switches[i], self.done[i] = found[0], OK, found[2], True
 
-    def fill(self, rows, values, status):
-        self.data[rows, self.n_keys - 1:] = values
-        for r, st in zip(rows, status):
+    def fill(self, rows, chunk: ChunkResult):
+        self.data[rows, self.n_keys - 1:] = chunk.rows
+        for r, st in zip(rows, chunk.status):
             self.status[r] = st
+        self.switches[rows] = chunk.switches
         self.done[rows] = True
         if self.output is not None:
             self.write()
 
     def write(self):
         rows = np.nonzero(self.done)[0]
-        lines = [[*self.data[r], self.status[r], self.fingerprint] for r in rows]
-        atomic_write(self.output, csv_text([*self.columns, "status", "fingerprint"], lines))
+        lines = [[*self.data[r], switch_text(self.switches[r]), self.status[r], self.fingerprint] for r in rows]
+        atomic_write(self.output, csv_text([*self.columns, *TEXT_COLUMNS], lines))
 
 
 def _run(tasks, solve, finish, executor):
@@ -359,7 +486,7 @@ def _run(tasks, solve, finish, executor):
 
 
 def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None, progress=False,
-          output=None, resume=False, options=None, lowest=None, on_error="skip") -> SweepResult:
+          output=None, resume=False, options=None, lowest=None, on_error="skip", track=False) -> SweepResult:
     """Modal characteristics on a grid of temperatures and parameters.
 
     Parameters
@@ -394,6 +521,12 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
         ``"skip"``: a point the solver cannot do gets a row without values
         and a ``status`` saying why (see :attr:`SweepResult.skipped`);
         ``"raise"``: the first such point raises :class:`ConvergenceError`.
+    track : bool
+        Follow each branch continuously along temperature from the first
+        temperature of each parameter point (:func:`vedamp.tracking.track_modes`)
+        instead of labelling every point by itself (each point's temperatures
+        are then one task).  Without it, :attr:`SweepResult.switches` flags the
+        rows where a label changed branch.
 
     Returns
     -------
@@ -416,28 +549,32 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
     grid = _grid(model, temperatures, dict(vary or {}))
     columns = tuple(result_columns(grid.names, mode_count(model, lowest)))
     stamp = fingerprint(model_fingerprint(model), grid.paths, np.array(grid.points, dtype=float).reshape(-1),
-                        grid.temperatures, lowest)
+                        grid.temperatures, lowest, bool(track))
     table = _Table(grid, columns, output, stamp)
     if resume and output is not None and Path(output).exists():
         table.restore()
+    if track:  # a tracked row depends on the rows before it: each point whole
+        done = table.done.reshape(len(grid.points), -1).all(axis=1)
+        table.done[:] = np.repeat(done, len(grid.temperatures))
+        chunk_size = None
     tasks = _tasks(grid, table.done, chunk_size)
     skip = on_error == "skip"
     bar = _progress_bar(progress, grid.rows, int(table.done.sum()))
 
-    def temps_of(task):
+    def arguments(task):
         k, rows = task
-        return grid.temperatures[rows - k * len(grid.temperatures)]
+        index = rows - k * len(grid.temperatures)
+        previous = grid.temperatures[index[0] - 1] if index[0] > 0 and not track else None
+        return grid.models[k], grid.temperatures[index], options, lowest, skip, previous, track
 
     def solve(task, executor=None):
-        k, _ = task
         if executor is None:
-            return _solve_chunk(grid.models[k], temps_of(task), options, lowest, skip)
-        return executor.submit(_solve_chunk, grid.models[k], temps_of(task), options, lowest, skip)
+            return _solve_chunk(*arguments(task))
+        return executor.submit(_solve_chunk, *arguments(task))
 
     def finish(task, result):
-        k, rows = task
-        values, status = result
-        table.fill(rows, values, status)
+        _, rows = task
+        table.fill(rows, result)
         if bar is not None:
             bar.update(len(rows))
 
@@ -450,7 +587,7 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
     finally:
         if bar is not None:
             bar.close()
-    return SweepResult(columns, table.data, grid.names, tuple(table.status))
+    return SweepResult(columns, table.data, grid.names, tuple(table.status), table.switches, bool(track))
 
 
 def _progress_bar(progress: bool, total: int, initial: int):
