@@ -225,11 +225,12 @@ def frf(model, temperature, omega, fmt, plot_path, quiet):
     results = [frequency_response(m, w, T) for T in temps]
     several = len(results) > 1
     if fmt == "csv":
-        from .results import csv_text
+        from .results import csv_lines
 
         columns = (["temperature"] if several else []) + results[0].columns()
-        rows = [([r.temperature] if several else []) + list(row) for r in results for row in r.table_rows()]
-        click.echo(csv_text(columns, rows), nl=False)
+        rows = (np.concatenate([[r.temperature], row]) if several else row for r in results for row in r.table_rows())
+        for line in csv_lines(columns, rows):
+            sys.stdout.write(line)
     else:
         n = m.n
         header = (["T [°C]"] if several else []) + ["omega [rad/s]"] + [f"|H_{i}|" for i in range(1, n + 1)] \
