@@ -511,7 +511,7 @@ def test_parse_region():
     for bad in ["1:2", "a:b,c:d", "1:0,0:1", "nan:1,0:1", "0:1,2:1", "1:2:3,0:1", ""]:
         with pytest.raises(InputError) as err:
             parse_region(bad)
-        assert err.value.field == "--region"
+        assert err.value.field == "region"  # a library error names the argument; the CLI maps it to --region
 
 
 def test_real_axis_edge_is_moved_below():

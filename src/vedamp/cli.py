@@ -33,7 +33,7 @@ EXIT_INTERNAL_ERROR = 3
 #: Library errors name model fields and arguments; the command line names its options instead.
 OPTION_OF_FIELD = {"lowest": "--lowest", "temperature": "--temperature", "region": "--region", "omega": "--omega",
                    "output": "--output", "plot": "--plot", "resume": "--resume", "vary": "--vary",
-                   "workers": "--workers", "method": "--method", "on_error": "--on-error"}
+                   "workers": "--workers", "method": "--method", "on_error": "--on-error", "name": "--name"}
 
 TEMPERATURE_HELP = "Temperature in °C: a value, a list 0,10,20 or a range START:STOP:N (default: the model's)."
 
@@ -99,13 +99,16 @@ def _plausibility(model, quiet: bool, omega1=None):
         _warn(note)
 
 
-def _plot_targets(path, model_path):
-    """Check ``--plot FILE`` before computing (format, folder, not the model file)."""
+def _plot_targets(path, model_path, output=None):
+    """Check ``--plot FILE`` before computing (format, folder, not the model file nor the ``--output`` file)."""
     if path is None:
         return None
     from .files import check_plot_path
 
-    return check_plot_path(path, "--plot", protect=(model_path,))
+    targets = check_plot_path(path, "--plot", protect=(model_path,))
+    if output is not None and any(os.path.realpath(t.path) == os.path.realpath(output) for t in targets):
+        raise InputError("--plot", f"{path} is the --output file: the figure would replace the table")
+    return targets
 
 
 def _echo_json(obj):
@@ -344,7 +347,7 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     status where a point was skipped (--output files always have both, and
     a fingerprint).
     """
-    from .files import OutputLock, check_output
+    from .files import check_output
     from .studies import sweep as run_sweep
 
     if resume and output is None:
@@ -353,7 +356,7 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     axes = _vary_axes(vary)
     if output is not None:
         check_output(output, "--output", protect=(model,))
-    targets = _plot_targets(plot_path, model)
+    targets = _plot_targets(plot_path, model, output)
     m = _load(model)
     _check_temperatures(temps, m)
     _plausibility(m, quiet)
@@ -366,10 +369,7 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     chunk = None
     if executor is not None and n_points < 2 * workers:
         chunk = max(1, -(-n_temps // (4 * workers)))
-    lock = OutputLock(output, "--output") if output is not None else None
     try:
-        if lock is not None:
-            lock.acquire()
         result = run_sweep(m, temps, axes, executor=executor, chunk_size=chunk, progress=progress,
                            output=output, resume=resume, lowest=lowest, on_error=on_error, track=track)
     except InputError as err:
@@ -382,8 +382,6 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     finally:
         if executor is not None:
             executor.shutdown(cancel_futures=True)
-        if lock is not None:
-            lock.release()
     if output is not None:
         click.echo(f"wrote {len(result)} rows to {output}", err=True)
     elif fmt == "csv":

@@ -32,6 +32,9 @@ class InputError(VedampError, ValueError):
         self.message = message
         super().__init__(f"{field}: {message}" if field else message)
 
+    def __reduce__(self):  # so that it crosses process boundaries (a sweep's workers) whole
+        return type(self), (self.field, self.message)
+
 
 class ConvergenceError(VedampError, RuntimeError):
     """A solver did not converge.
@@ -51,3 +54,6 @@ class ConvergenceError(VedampError, RuntimeError):
         self.mode = mode
         self.last = last
         super().__init__(message)
+
+    def __reduce__(self):
+        return type(self), (str(self), self.mode, self.last)

@@ -198,9 +198,12 @@ class ExactTrackOptions:
         and ``mac_margin`` more than the other's, is taken.
     real_tol : float
         An eigenvalue with ``|Im s| ≤ real_tol |s|`` is real.
+    max_steps : int
+        Steps (accepted or halved) allowed in all.
     """
 
     initial_step: float = 0.02
+    max_steps: int = 20000
     max_step: float = 0.1
     min_step: float = 1e-9
     growth: float = 1.5
@@ -229,7 +232,8 @@ class _Tracker:
         self.vectors = [vector]
         self.previous = None
         self.index = []
-        self.met_at = None
+        self.met_at = None       # homotopy parameter where the pair met on the real axis
+        self.cut = False         # left the principal sheet through the branch cut
 
     @property
     def pair(self) -> bool:
@@ -313,7 +317,13 @@ def _match(trackers, cands, V, real, ratio, opt):
 
 
 def _follow(model, temperature, omega0, q, opt: ExactTrackOptions):
-    """Branches (as :class:`~vedamp.nep.continuation.Branch`) of the undamped modes ``omega0``, by exact spectra."""
+    """Branches (as :class:`~vedamp.nep.continuation.Branch`) of the undamped modes ``omega0``, by exact spectra.
+
+    A step whose matches are unclear is halved; below ``opt.min_step`` the
+    modes next to the branch cut (fractional orders) are taken to have left
+    the principal sheet there and are followed no further, and otherwise the
+    tracking fails.  At most ``opt.max_steps`` steps are taken.
+    """
     from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, Branch
 
     fractional = q > 1
@@ -321,38 +331,32 @@ def _follow(model, temperature, omega0, q, opt: ExactTrackOptions):
     trackers = [_Tracker(1j * w, phi[:, i]) for i, w in enumerate(omega0)]
     t, h, h_prev = 0.0, opt.initial_step, None
     vectors = None
-    while t < 1.0:
+
+    def failed(why):
+        return [Branch(FAILED, tr.values[0], np.zeros(model.n, complex), t, message=why) for tr in trackers]
+
+    for _ in range(opt.max_steps):
+        live = [tr for tr in trackers if not tr.cut]
+        if t >= 1.0 or not live:
+            break
         step = min(h, 1.0 - t)
-        spec = exact_eigenvalues(model, temperature, q, homotopy=t + step)
-        cands, V, real = _upper(spec, opt.real_tol)
-        ratio = step / h_prev if h_prev else 0.0
-        got = _match(trackers, cands, V, real, ratio, opt)
+        cands, V, real = _upper(exact_eigenvalues(model, temperature, q, homotopy=t + step), opt.real_tol)
+        got = _match(live, cands, V, real, step / h_prev if h_prev else 0.0, opt)
         if got is None:
             h = step / 2.0
-            if h < opt.min_step:
-                near_cut = [tr for tr in trackers if not tr.pair and fractional
-                            and abs(tr.values[0].imag) < 0.05 * abs(tr.values[0]) and tr.values[0].real < 0]
-                if near_cut:
-                    for tr in near_cut:
-                        tr.met_at = "cut"
-                    trackers_left = [tr for tr in trackers if tr.met_at != "cut"]
-                    if not trackers_left:
-                        break
-                    for tr in near_cut:
-                        tr.values = [tr.values[0]]
-                    # follow the others; the ones in the cut keep their last value
-                    trackers = [tr if tr.met_at != "cut" else tr for tr in trackers]
-                    h = opt.initial_step
-                    continue
-                return [Branch(FAILED, tr.values[0], np.zeros(model.n, complex), t,
-                               message=f"exact tracking stopped at homotopy parameter t = {t:.4g}: eigenvalues of "
-                                       "several modes are too close to tell which continues where (their "
-                                       "eigenvectors cannot decide either); the continuation method follows "
-                                       "each by Newton's method") for tr in trackers]
-            continue
-        for tr, idx in zip(trackers, got):
-            if tr.met_at == "cut":
+            if h >= opt.min_step:
                 continue
+            near_cut = [tr for tr in live if fractional and not tr.pair
+                        and abs(tr.values[0].imag) < 0.05 * abs(tr.values[0]) and tr.values[0].real < 0]
+            if not near_cut:
+                return failed(f"exact tracking stopped at homotopy parameter t = {t:.4g}: eigenvalues of several "
+                              "modes are too close to tell which continues where (their eigenvectors cannot "
+                              "decide either); the continuation method follows each by Newton's method")
+            for tr in near_cut:  # left the principal sheet through the branch cut
+                tr.cut = True
+            h = opt.initial_step
+            continue
+        for tr, idx in zip(live, got):
             new = [cands[j] for j in idx]
             if len(new) == 2 and not tr.pair:
                 tr.met_at = t + step
@@ -363,9 +367,11 @@ def _follow(model, temperature, omega0, q, opt: ExactTrackOptions):
         t += step
         h_prev = step
         h = min(step * opt.growth, opt.max_step)
+    else:
+        return failed(f"exact tracking took {opt.max_steps} steps and reached only t = {t:.4g}")
     out = []
     for tr in trackers:
-        if tr.met_at == "cut":
+        if tr.cut:
             out.append(Branch(BRANCH_CUT, complex(tr.values[0].real, 0.0), np.zeros(model.n, complex), 1.0,
                               message="the pair reached the branch cut of s^alpha (exact tracking)"))
         elif tr.pair:

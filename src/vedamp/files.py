@@ -31,24 +31,20 @@ import stat
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import limits
 from .errors import InputError
 
 __all__ = ["MODEL_FILE_MAX_BYTES", "MEMORY_BUDGET_BYTES", "PLOT_FORMATS", "human_bytes", "check_regular_file",
            "open_regular_file", "read_text_file", "OutputFile", "check_output", "check_plot_path",
            "atomic_write", "OutputLock"]
 
-#: Largest model file :func:`read_text_file` reads by default (16 MiB; the
-#: paper's model is about 2 kB, a matrix belongs in a matrix file).
-MODEL_FILE_MAX_BYTES = 16 * 2**20
-
-#: Largest array a file may declare (2 GiB): a dense matrix, or the index
-#: arrays of a sparse one (see :mod:`vedamp.matrixio`).
-MEMORY_BUDGET_BYTES = 2 * 2**30
+MODEL_FILE_MAX_BYTES = limits.MODEL_FILE_MAX_BYTES
+MEMORY_BUDGET_BYTES = limits.MEMORY_BUDGET_BYTES
 
 #: Suffixes (lower case, without the dot) of the formats matplotlib writes
-#: that :func:`check_plot_path` accepts.  ``pgf`` needs a LaTeX installation
-#: when the figure is saved.
-PLOT_FORMATS = ("png", "svg", "svgz", "pdf", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp", "pgf")
+#: that :func:`check_plot_path` accepts (not ``pgf``: it needs LaTeX when the figure is saved, so it could
+#: fail after the computation).
+PLOT_FORMATS = ("png", "svg", "svgz", "pdf", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
 
 _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
           (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),

@@ -15,6 +15,14 @@ __all__ = [
     "PARTIAL_ABOVE",
     "SPARSE_FRAME_ABOVE",
     "DENSE_BATCH_BYTES",
+    "DENSE_NODE_BUDGET",
+    "LEAST_SQUARES_DENSE_LIMIT",
+    "EXACT_METHOD_LIMIT",
+    "MEMORY_BUDGET_BYTES",
+    "MODEL_FILE_MAX_BYTES",
+    "MAX_POINTS",
+    "MAX_SWEEP_ROWS",
+    "MAX_TABLE_BYTES",
 ]
 
 #: Sparse matrices up to this many degrees of freedom are checked for definiteness by a dense
@@ -49,3 +57,34 @@ SPARSE_FRAME_ABOVE = 100
 #: Memory budget of one batch of dense matrices in the batched solvers (bytes): a batch of
 #: B systems of size N takes 16 B N² bytes; larger batches are cut into chunks of this size.
 DENSE_BATCH_BYTES = 256 * 2**20
+
+#: Memory for the inverses of one batch of quadrature nodes on the dense contour path (complex numbers:
+#: 4·10⁶ of them are 64 MB).
+DENSE_NODE_BUDGET = 4_000_000
+
+#: Degenerate branches (a repeated undamped frequency the damping does not split) of a sparse operator larger
+#: than this get no least-squares Newton steps (they would be dense).
+LEAST_SQUARES_DENSE_LIMIT = 2000
+
+#: The ``exact`` methods build a dense companion pencil of about 2q(n + internal DOFs) rows: models up to this
+#: many DOFs (400 rows for α = 1 and no series dampers: a second's work; α = 1/2 and KsB, 1600).
+EXACT_METHOD_LIMIT = 200
+
+#: Largest array a file may declare (2 GiB): a dense matrix, or the index arrays of a sparse one
+#: (:mod:`vedamp.matrixio`); also the largest frequency response held at once.
+MEMORY_BUDGET_BYTES = 2 * 2**30
+
+#: Largest model file read (16 MiB; the paper's model is about 2 kB, a 10⁵-storey frame 1.5 MB, a matrix
+#: belongs in a matrix file).
+MODEL_FILE_MAX_BYTES = 16 * 2**20
+
+#: Most points a range or list may hold (a grid of more asks for more memory than a machine has:
+#: ``-T 0:10:1000000000000`` once asked for 7.3 TiB).
+MAX_POINTS = 10_000_000
+
+#: Most rows (grid points) a sweep may have: its table takes 8 bytes a number (a 5-mode row 100 bytes), its
+#: solution about a millisecond a row.
+MAX_SWEEP_ROWS = 2_000_000
+
+#: Largest CSV table read back (bytes; a sweep's output file to resume).
+MAX_TABLE_BYTES = 4 * 2**30

@@ -29,7 +29,8 @@ from .assembly import reduced_residuals
 from .response import sum_of_drifts_at
 from .results import Result, strict_json
 
-__all__ = ["Mode", "ModalResult", "modes", "modes_at", "continuation_modes", "modal_results", "mode_count"]
+__all__ = ["Mode", "ModalResult", "modes", "modes_at", "continuation_modes", "modal_results", "mode_count",
+           "at_reference", "unit_shape"]
 
 
 @dataclass(frozen=True, repr=False)
@@ -260,7 +261,7 @@ class ModalResult(Result):
         return self.table()
 
 
-def _normalised(v):
+def unit_shape(v):
     """``v`` scaled so that its largest component is exactly ``1 + 0i``."""
     k = int(np.argmax(np.abs(v)))
     if v[k] == 0:
@@ -272,7 +273,7 @@ def _normalised(v):
 
 def _mode(number, br, n, residual, omega0):
     """One Mode from the end of its continuation branch."""
-    q = _normalised(br.vector[:n])
+    q = unit_shape(br.vector[:n])
     if br.status == OVERDAMPED:
         r1, r2 = br.real_roots
         omega = math.sqrt(r1 * r2)
@@ -340,8 +341,21 @@ def modes_at(model, temperatures, options=None, lowest: int | None = None,
     """
     from .solvers import mode_method
 
+    temps = list(temperatures)
     solver = mode_method(method, model)
-    return solver.solve(model, list(temperatures), options, lowest)
+    return solver.solve(at_reference(model, temps), temps, options, lowest)
+
+
+def at_reference(model, temperatures):
+    """``model`` for solving at ``temperatures``: without its default temperature when they are all None.
+
+    ``None`` means every material at its reference temperature; the model's
+    own default (``[analysis] temperature``) must then not creep in where a
+    function falls back on it.
+    """
+    if model.temperature is not None and temperatures and all(t is None for t in temperatures):
+        return model.with_changes(temperature=None)
+    return model
 
 
 def problem_temperatures(temperatures):

@@ -29,6 +29,13 @@ from .temperature import Material
 __all__ = ["DamperGroup", "Layer", "Model"]
 
 
+def material_shift(material, temperature):
+    """Shift factor ``a_T`` of ``material`` at ``temperature`` (°C): 1 without a material, or at ``None``."""
+    if material is None or temperature is None:
+        return np.ones(np.shape(temperature)) if temperature is not None else 1.0
+    return material.shift_factor(temperature)
+
+
 @dataclass(frozen=True, eq=False)
 class DamperGroup:
     """Identical dampers sharing one rheological network.
@@ -64,6 +71,10 @@ class DamperGroup:
         material = f", material {self.material.name!r}" if self.material is not None else ""
         return f"DamperGroup({name}, {len(self.placements)} dampers{material})"
 
+    def shift_factor(self, temperature):
+        """Shift factor ``a_T`` of the group's material (1 without one, or at ``None``)."""
+        return material_shift(self.material, temperature)
+
     def location(self, n: int) -> np.ndarray:
         """Location vectors as columns, shape (n, number of dampers); read-only."""
         cached = self._locations.get(n)
@@ -73,11 +84,6 @@ class DamperGroup:
             self._locations[n] = cached
         return cached
 
-    def shift_factor(self, temperature):
-        """Shift factor ``a_T`` of the group's material (1 without one, or at ``None``)."""
-        if self.material is None or temperature is None:
-            return np.ones(np.shape(temperature)) if temperature is not None else 1.0
-        return self.material.shift_factor(temperature)
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,17 +125,16 @@ class Layer:
             raise TypeError(f"a layer's network must be a Network, got {self.network!r}")
         object.__setattr__(self, "matrix", check_matrix("layers.matrix", self.matrix))
 
+    def shift_factor(self, temperature):
+        """Shift factor ``a_T`` of the layer's material (1 without one, or at ``None``)."""
+        return material_shift(self.material, temperature)
+
     def __repr__(self):
         name = self.label or self.network.to_text()
         material = f", material {self.material.name!r}" if self.material is not None else ""
         storage = "sparse" if is_sparse(self.matrix) else "dense"
         return f"Layer({name}, {self.matrix.shape[0]}x{self.matrix.shape[1]} {storage} matrix{material})"
 
-    def shift_factor(self, temperature):
-        """Shift factor ``a_T`` of the layer's material (1 without one, or at ``None``)."""
-        if self.material is None or temperature is None:
-            return np.ones(np.shape(temperature)) if temperature is not None else 1.0
-        return self.material.shift_factor(temperature)
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,8 +149,9 @@ class Model:
         Default analysis temperature, °C.  Without one every material is at
         its reference temperature.
     document : dict, optional
-        The model-file document it was read from (kept so that studies can
-        vary any of its fields by name); None for models built in code.
+        The model-file document it was read from, for the record (studies vary
+        the model itself, :mod:`vedamp.parameters`); None for models built in
+        code or changed since.
     layers : sequence of Layer
         Viscoelastic layers, terms ``B_l(s) A_l`` of ``D(s)``.
 

@@ -83,7 +83,7 @@ def example_files(name: str = "paper"):
         installed as a directory (the usual case).
     """
     if name not in EXAMPLES:
-        raise InputError("--name", f"unknown example {name!r}; expected one of {', '.join(EXAMPLES)}")
+        raise InputError("name", f"unknown example {name!r}; expected one of {', '.join(EXAMPLES)}")
     model, data = EXAMPLES[name]
     root = resources.files("vedamp").joinpath("data")
     out = [root.joinpath(model)]
@@ -111,7 +111,7 @@ def write_example(name: str, directory) -> Path:
             dest.parent.mkdir(parents=True, exist_ok=True)
             dest.write_bytes(src.read_bytes())
     except OSError as err:
-        raise InputError("--output", f"cannot write to {directory} ({err.__class__.__name__})") from None
+        raise InputError("output", f"cannot write to {directory} ({err.__class__.__name__})") from None
     return directory / model
 
 

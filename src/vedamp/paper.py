@@ -29,6 +29,8 @@ from .rheology import MODELS
 from .errors import InputError
 from .files import atomic_write
 from .results import csv_text
+from .plotting import pyplot as _pyplot
+from .plotting import save_figure
 from .studies import sweep, switch_text
 
 __all__ = ["PaperStudy", "run_paper", "TEMPERATURES", "B1_VALUES", "ALPHAS", "B1_RANGE"]
@@ -67,22 +69,12 @@ def _write_table(path, header, rows):
     return Path(path)
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _finish(fig, out: Path, stem: str, title: str):
+    """Title, the parameters' footnote, ``stem.png`` and ``stem.svg``; the figure is closed."""
     fig.suptitle(title, fontsize=11)
     fig.text(0.5, -0.01, PARAMETERS_NOTE, ha="center", va="top", fontsize=8, color="0.3")
     fig.tight_layout()
-    files = [out / f"{stem}.png", out / f"{stem}.svg"]
-    for f in files:
-        fig.savefig(f, dpi=150, bbox_inches="tight")
+    files = save_figure(fig, out / stem)
     _pyplot().close(fig)
     return files
 

@@ -36,7 +36,7 @@ from .hints import did_you_mean
 from .rheology import NAMED_MODELS, Inerter, Network, Parallel, Series, Spring, Springpot, make_model
 from .temperature import WLF, Material
 
-__all__ = ["MODEL_PARAMETERS", "canonical_path", "parameter_value", "with_parameter", "named_parameters"]
+__all__ = ["MODEL_PARAMETERS", "canonical_path", "overlap", "parameter_value", "with_parameter", "named_parameters"]
 
 #: Every parameter a named model takes (the shorthand names of a single damper group).
 MODEL_PARAMETERS = tuple(sorted({p for params in NAMED_MODELS.values() for p in params}))
@@ -57,33 +57,56 @@ def named_parameters(network: Network):
     remembered = getattr(network, "named", None)
     if remembered is not None:
         return remembered[0], dict(remembered[1])
-    kinds = lambda net: tuple(type(c) for c in getattr(net, "children", ()))
     if isinstance(network, Springpot):
         return "V", {"c0": network.c, "alpha": network.alpha}
+    members = _by_kind(network)
+    if members is None:
+        return None
     if isinstance(network, Parallel):
-        ch = network.children
-        if kinds(network) == (Spring, Springpot):
-            return "K", {"k0": ch[0].k, "c0": ch[1].c, "alpha": ch[1].alpha}
-        if kinds(network) == (Springpot, Inerter):
-            return "VpB", {"c0": ch[0].c, "b1": ch[1].b, "alpha": ch[0].alpha}
-        if kinds(network) == (Spring, Springpot, Inerter):
-            return "KpB", {"k0": ch[0].k, "c0": ch[1].c, "b1": ch[2].b, "alpha": ch[1].alpha}
-        if kinds(network) == (Spring, Series) and kinds(ch[1]) == (Spring, Springpot):
-            arm, pot = ch[1].children
-            if arm.k > 0 and pot.c > 0:
-                tau = (pot.c / arm.k) ** (1.0 / pot.alpha)
-                return "FZ", {"G0": ch[0].k, "Ginf": ch[0].k + arm.k, "alpha": pot.alpha, "tau": tau}
+        if set(members) == {Spring, Springpot} and _single(members):
+            k, pot = members[Spring][0], members[Springpot][0]
+            return "K", {"k0": k.k, "c0": pot.c, "alpha": pot.alpha}
+        if set(members) == {Springpot, Inerter} and _single(members):
+            pot, b = members[Springpot][0], members[Inerter][0]
+            return "VpB", {"c0": pot.c, "b1": b.b, "alpha": pot.alpha}
+        if set(members) == {Spring, Springpot, Inerter} and _single(members):
+            k, pot, b = members[Spring][0], members[Springpot][0], members[Inerter][0]
+            return "KpB", {"k0": k.k, "c0": pot.c, "b1": b.b, "alpha": pot.alpha}
+        if set(members) == {Spring, Series} and _single(members):
+            arm = _by_kind(members[Series][0])
+            if arm is not None and set(arm) == {Spring, Springpot} and _single(arm):
+                g0, k, pot = members[Spring][0].k, arm[Spring][0].k, arm[Springpot][0]
+                if k > 0 and pot.c > 0:
+                    tau = (pot.c / k) ** (1.0 / pot.alpha)
+                    return "FZ", {"G0": g0, "Ginf": g0 + k, "alpha": pot.alpha, "tau": tau}
         return None
     if isinstance(network, Series):
-        ch = network.children
-        if kinds(network) == (Springpot, Inerter):
-            return "VsB", {"c0": ch[0].c, "b1": ch[1].b, "alpha": ch[0].alpha}
-        if kinds(network) == (Parallel, Inerter) and kinds(ch[0]) == (Spring, Springpot):
-            k, pot = ch[0].children
-            return "KsB", {"k0": k.k, "c0": pot.c, "b1": ch[1].b, "alpha": pot.alpha}
-        if kinds(network) == (Spring, Springpot):
-            return "FM", {"k0": ch[0].k, "c0": ch[1].c, "alpha": ch[1].alpha}
+        if set(members) == {Springpot, Inerter} and _single(members):
+            pot, b = members[Springpot][0], members[Inerter][0]
+            return "VsB", {"c0": pot.c, "b1": b.b, "alpha": pot.alpha}
+        if set(members) == {Parallel, Inerter} and _single(members):
+            kelvin = named_parameters(members[Parallel][0])
+            if kelvin is not None and kelvin[0] == "K":
+                return "KsB", {**kelvin[1], "b1": members[Inerter][0].b}
+        if set(members) == {Spring, Springpot} and _single(members):
+            k, pot = members[Spring][0], members[Springpot][0]
+            return "FM", {"k0": k.k, "c0": pot.c, "alpha": pot.alpha}
     return None
+
+
+def _by_kind(network):
+    """A composite network's members grouped by their class (order does not matter), or None for an element."""
+    children = getattr(network, "children", None)
+    if children is None:
+        return None
+    out: dict = {}
+    for child in children:
+        out.setdefault(type(child), []).append(child)
+    return out
+
+
+def _single(members) -> bool:
+    return all(len(v) == 1 for v in members.values())
 
 
 def _segments(path: str):
@@ -105,7 +128,8 @@ def _index(path, index, count, what):
 
 
 def canonical_path(model, path: str) -> str:
-    """``path`` with a single group's shorthand expanded (``b1`` → ``dampers[1].b1``), checked to exist.
+    """``path`` written one way: a single group's shorthand expanded (``b1`` → ``dampers[1].b1``), indices as
+    plain numbers (``dampers[01]`` → ``dampers[1]``), spaces gone; checked to lead to a number of the model.
 
     Raises
     ------
@@ -127,7 +151,18 @@ def canonical_path(model, path: str) -> str:
             raise InputError(path, f"is ambiguous with {len(model.dampers)} damper groups: write dampers[i].{name}")
         path = f"dampers[1].{name}"
     parameter_value(model, path)  # raises if it does not lead to a number
-    return path
+    return ".".join(name if index is None else f"{name}[{index}]" for name, index in _segments(path))
+
+
+def overlap(first: str, second: str) -> bool:
+    """Whether two canonical paths set a common number (equal, or a whole list and one of its entries)."""
+    a, b = _segments(first), _segments(second)
+    if len(a) != len(b):
+        return False
+    for (name_a, i_a), (name_b, i_b) in zip(a, b):
+        if name_a != name_b or (i_a is not None and i_b is not None and i_a != i_b):
+            return False
+    return True
 
 
 def _network_parameter(path, network, name):

@@ -27,7 +27,8 @@ LABELS = {
 }
 
 
-def _pyplot():
+def pyplot():
+    """``matplotlib.pyplot`` on the Agg backend (files, no screen), imported on first use."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -77,7 +78,7 @@ def plot_sweep(result, path=None, x=None, quantities=("omega_1", "sum_of_drifts"
     -------
     matplotlib.figure.Figure
     """
-    plt = _pyplot()
+    plt = pyplot()
     keys = [*result.parameters, "temperature"]
     if x is None:
         x = max(keys, key=lambda k: len(np.unique(result.column(k))))
@@ -129,7 +130,7 @@ def _finished(fig, title, path):
 
 
 def _figure_grid(count: int, width: float = 5.0, height: float = 4.2):
-    plt = _pyplot()
+    plt = pyplot()
     ncols = min(count, 3)
     nrows = int(np.ceil(count / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows), squeeze=False)
@@ -242,7 +243,7 @@ def plot_spectrum(spectrum, path=None, title=None):
     -------
     matplotlib.figure.Figure
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 5.0))
     markers = {"structural": "o", "damper": "s", "overdamped": "x"}
     for kind, marker in markers.items():

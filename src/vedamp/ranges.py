@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 
+from . import limits
+
 from .errors import InputError
 
 __all__ = ["parse_range", "parse_values", "MAX_POINTS"]
 
-#: Most points a range or list may hold (a grid of more asks for more memory than a machine has:
-#: ``-T 0:10:1000000000000`` once asked for 7.3 TiB).
-MAX_POINTS = 10_000_000
+MAX_POINTS = limits.MAX_POINTS
 
 
 def parse_range(text: str, option: str):

@@ -156,11 +156,19 @@ def sum_of_drifts_at(model, omega, temperature=None, influence=None) -> np.ndarr
     ndarray, shape (W,)
         Sum of drifts, s².
     """
+    from . import limits
+
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     r = _influence(model, influence)
-    H, singular = displacements(model, w, model.resolve_temperature(temperature), r)
-    sm = model.structure.drifts_of(H).sum(axis=1)
-    return np.where(singular, np.inf, sm)
+    T = model.resolve_temperature(temperature)
+    temps = None if T is None else np.broadcast_to(np.asarray(T, dtype=float), w.shape)
+    sm = np.empty(len(w))
+    size = max(1, limits.DENSE_BATCH_BYTES // (16 * model.n))  # only the sums are kept: H a batch at a time
+    for lo in range(0, len(w), size):
+        hi = min(len(w), lo + size)
+        H, singular = displacements(model, w[lo:hi], None if temps is None else temps[lo:hi], r)
+        sm[lo:hi] = np.where(singular, np.inf, model.structure.drifts_of(H).sum(axis=1))
+    return sm
 
 
 def displacements(model, omega, temperature, influence):

@@ -26,6 +26,8 @@ import math
 
 import numpy as np
 
+from . import limits
+
 from .errors import InputError, VedampError
 
 __all__ = ["Result", "MissingDependency", "require", "csv_text", "csv_lines", "read_csv", "format_cell", "json_ready",
@@ -112,8 +114,7 @@ def csv_text(columns, rows) -> str:
     return "".join(csv_lines(columns, rows))
 
 
-#: Largest CSV table :func:`read_csv` reads (bytes): a sweep of 10⁷ rows of 20 columns.
-MAX_TABLE_BYTES = 4 * 2**30
+MAX_TABLE_BYTES = limits.MAX_TABLE_BYTES
 
 
 def read_csv(path, text_columns=()):

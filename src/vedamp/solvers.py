@@ -102,8 +102,11 @@ def _rational(model, max_denominator: int = 24):
             item.network.common_denominator(max_denominator)
         except ValueError:
             return f"needs rational fractional orders (denominator at most {max_denominator})"
-    if model.sparse or model.n > 200:
-        return "is for small dense models (at most 200 DOFs): its companion pencil is dense"
+    from . import limits
+
+    if model.sparse or model.n > limits.EXACT_METHOD_LIMIT:
+        return (f"is for small dense models (at most {limits.EXACT_METHOD_LIMIT} DOFs): its companion pencil is "
+                "dense")
     return None
 
 

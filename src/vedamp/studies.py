@@ -28,15 +28,19 @@ from pathlib import Path
 
 import numpy as np
 
+from . import limits
+
 from .errors import ConvergenceError, InputError
 from .files import atomic_write  # noqa: F401 - part of this module's interface since it began
 from .results import Result, csv_text, read_csv
 
 __all__ = ["SweepResult", "sweep", "set_parameter", "result_columns", "parse_vary", "OK"]
 
-#: Most rows (grid points) a sweep may have: its table alone would take about 100 bytes a row, its
-#: solution about a millisecond a row.
-MAX_ROWS = 2_000_000
+MAX_ROWS = limits.MAX_SWEEP_ROWS
+
+#: Seconds between rewrites of a sweep's output file at least (and at least four times a rewrite's own time,
+#: so that writing costs at most a fifth of the run however long the table grows).
+WRITE_INTERVAL = 2.0
 
 #: Text columns of a sweep's CSV (after the numbers).
 TEXT_COLUMNS = ("branch_switch", "status", "fingerprint")
@@ -212,17 +216,38 @@ def switch_flags(text: str, n: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _Grid:
-    """The points of a sweep: varied names (as given), their values, the models, the temperatures."""
+    """The points of a sweep: varied names (as given), their paths and values, the base model, the temperatures."""
 
     names: tuple
     paths: tuple
     points: list
-    models: list
+    model: object
     temperatures: np.ndarray
 
     @property
     def rows(self) -> int:
         return len(self.points) * len(self.temperatures)
+
+    def model_at(self, k: int):
+        """The model of parameter point ``k`` (built when needed: a grid of 10⁶ points keeps no 10⁶ models).
+
+        Raises
+        ------
+        InputError
+            Naming the parameter and the point: the combination is not a valid model, or a temperature is at
+            or below the WLF asymptote of a varied material.
+        """
+        from .parameters import with_parameter
+
+        m = self.model
+        for path, value in zip(self.paths, self.points[k]):
+            m = with_parameter(m, path, value)
+        if self.paths:
+            try:
+                m.shift_factors(self.temperatures)
+            except InputError as err:
+                raise InputError(self.paths[-1], f"{self.label(k)}: {err.message}") from None
+        return m
 
     def label(self, k: int) -> str:
         """``b1 = 3000`` for parameter point ``k`` (empty without varied parameters)."""
@@ -245,16 +270,17 @@ def _temperatures(model, temperatures) -> np.ndarray:
 
 def _grid(model, temperatures, vary) -> _Grid:
     """Check the temperatures and the varied parameters, and build a model per parameter point."""
-    from .parameters import canonical_path, with_parameter
+    from .parameters import canonical_path, overlap, with_parameter
 
     temps = _temperatures(model, temperatures)
     names = tuple(vary)
     paths, axes = [], []
     for name in names:
         path = canonical_path(model, name)
-        if path in paths:
-            other = names[paths.index(path)]
-            raise InputError(name, f"is the same parameter as {other!r}: vary it once")
+        for other, known in zip(names, paths):
+            if overlap(path, known):
+                what = "the same parameter as" if path == known else "a parameter that overlaps"
+                raise InputError(name, f"is {what} {other!r}: vary each number once")
         paths.append(path)
         try:
             values = np.atleast_1d(np.asarray(vary[name], dtype=float))
@@ -269,20 +295,26 @@ def _grid(model, temperatures, vary) -> _Grid:
     if rows > MAX_ROWS:
         raise InputError("vary" if names else "temperature",
                          f"the grid has {rows} points; a sweep computes at most {MAX_ROWS}")
+    model.shift_factors(temps)  # every temperature valid for the model before anything runs
+    for path, values in zip(paths, axes):  # and every value, one parameter at a time
+        for value in values:
+            changed = with_parameter(model, path, value)
+            if path.startswith("materials."):
+                try:
+                    changed.shift_factors(temps)
+                except InputError as err:
+                    raise InputError(path, f"= {value:g}: {err.message}") from None
     points = ([tuple(p) for p in np.array(np.meshgrid(*axes, indexing="ij")).reshape(len(axes), -1).T]
               if axes else [()])
-    models = []
-    for point in points:
-        m = model
-        for path, value in zip(paths, point):
-            m = with_parameter(m, path, value)
-        m.shift_factors(temps)  # every temperature valid for every model before anything runs
-        models.append(m)
-    return _Grid(names, tuple(paths), points, models, temps)
+    return _Grid(names, tuple(paths), points, model, temps)
 
 
 def _tasks(grid: _Grid, done: np.ndarray, chunk_size) -> list:
-    """``(point, rows)`` to compute: each point's missing rows, ``chunk_size`` temperatures at a time."""
+    """``(point, rows)`` to compute: each point's missing rows, ``chunk_size`` temperatures at a time.
+
+    The rows of a task are neighbours in the grid (a run of missing rows is not joined across a row
+    already done), so that its branch switches compare each temperature with the one before it.
+    """
     n_t = len(grid.temperatures)
     size = n_t if chunk_size is None else max(1, int(chunk_size))
     tasks = []
@@ -290,8 +322,9 @@ def _tasks(grid: _Grid, done: np.ndarray, chunk_size) -> list:
         for a in range(0, n_t, size):
             rows = np.arange(k * n_t + a, k * n_t + min(a + size, n_t))
             todo = rows[~done[rows]]
-            if len(todo):
-                tasks.append((k, todo))
+            for run in np.split(todo, np.nonzero(np.diff(todo) != 1)[0] + 1):
+                if len(run):
+                    tasks.append((k, run))
     return tasks
 
 
@@ -414,6 +447,10 @@ class _Table:
     """The sweep's rows as they are filled in, and the output file rewritten after each chunk."""
 
     def __init__(self, grid: _Grid, columns, output=None, fingerprint=""):
+        import time
+
+        self._clock = time.monotonic
+        self._written, self._cost = -math.inf, 0.0
         n_keys = len(grid.names) + 1
         self.columns = columns
         self.data = np.full((grid.rows, len(columns)), np.nan)
@@ -458,27 +495,46 @@ class _Table:
             self.status[r] = st
         self.switches[rows] = chunk.switches
         self.done[rows] = True
-        if self.output is not None:
+        if self.output is not None and self._clock() - self._written >= max(WRITE_INTERVAL, 4.0 * self._cost):
             self.write()
 
     def write(self):
+        """Rewrite ``output`` with the rows done (atomically); also at the end and when the sweep is stopped."""
+        start = self._clock()
         rows = np.nonzero(self.done)[0]
-        lines = [[*self.data[r], switch_text(self.switches[r]), self.status[r], self.fingerprint] for r in rows]
+        lines = ([*self.data[r], switch_text(self.switches[r]), self.status[r], self.fingerprint] for r in rows)
         atomic_write(self.output, csv_text([*self.columns, *TEXT_COLUMNS], lines))
+        self._written = self._clock()
+        self._cost = self._written - start
 
 
-def _run(tasks, solve, finish, executor):
-    """Run ``solve(task)`` for every task, here or on ``executor``, handing each result to ``finish``."""
+def _run(tasks, solve, finish, executor, label):
+    """Run ``solve(task)`` for every task, here or on ``executor``, handing each result to ``finish``.
+
+    A :class:`ConvergenceError` of a task is raised again with ``label(task)`` (its parameter point) in front.
+    """
+    def named(task, err):
+        where = label(task)
+        return ConvergenceError(f"{where}: {err}" if where else str(err), err.mode, err.last)
+
     if executor is None:
         for task in tasks:
-            finish(task, solve(task))
+            try:
+                result = solve(task)
+            except ConvergenceError as err:
+                raise named(task, err) from None
+            finish(task, result)
         return
     from concurrent.futures import as_completed
 
     futures = {solve(task, executor): task for task in tasks}
     try:
         for fut in as_completed(futures):
-            finish(futures[fut], fut.result())
+            try:
+                result = fut.result()
+            except ConvergenceError as err:
+                raise named(futures[fut], err) from None
+            finish(futures[fut], result)
     except BaseException:
         for fut in futures:
             fut.cancel()
@@ -541,14 +597,24 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
         With ``on_error="raise"``: the continuation failed at some point
         (named in the message).
     """
-    from .fingerprint import fingerprint, model_fingerprint
-    from .modal import mode_count
-
     if on_error not in ON_ERROR:
         raise InputError("on_error", f"must be one of {', '.join(ON_ERROR)}, got {on_error!r}")
     grid = _grid(model, temperatures, dict(vary or {}))
-    columns = tuple(result_columns(grid.names, mode_count(model, lowest)))
-    stamp = fingerprint(model_fingerprint(model), grid.paths, np.array(grid.points, dtype=float).reshape(-1),
+    if output is None:
+        return _sweep(grid, None, executor, chunk_size, progress, resume, options, lowest, on_error, track)
+    from .files import OutputLock
+
+    with OutputLock(output):  # one writer per file, from the resume's read to the last row
+        return _sweep(grid, output, executor, chunk_size, progress, resume, options, lowest, on_error, track)
+
+
+def _sweep(grid, output, executor, chunk_size, progress, resume, options, lowest, on_error, track) -> SweepResult:
+    """:func:`sweep` on a checked grid."""
+    from .fingerprint import fingerprint, model_fingerprint
+    from .modal import mode_count
+
+    columns = tuple(result_columns(grid.names, mode_count(grid.model, lowest)))
+    stamp = fingerprint(model_fingerprint(grid.model), grid.paths, np.array(grid.points, dtype=float).reshape(-1),
                         grid.temperatures, lowest, bool(track))
     table = _Table(grid, columns, output, stamp)
     if resume and output is not None and Path(output).exists():
@@ -560,17 +626,37 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
     tasks = _tasks(grid, table.done, chunk_size)
     skip = on_error == "skip"
     bar = _progress_bar(progress, grid.rows, int(table.done.sum()))
+    n_modes = table.switches.shape[1]
 
     def arguments(task):
         k, rows = task
         index = rows - k * len(grid.temperatures)
         previous = grid.temperatures[index[0] - 1] if index[0] > 0 and not track else None
-        return grid.models[k], grid.temperatures[index], options, lowest, skip, previous, track
+        return grid.model_at(k), grid.temperatures[index], options, lowest, skip, previous, track
+
+    def invalid(task, err):
+        """The rows of a point whose parameters make no valid model (skipped, or raised again)."""
+        if not skip:
+            raise err
+        temps = grid.temperatures[task[1] - task[0] * len(grid.temperatures)]
+        rows = np.column_stack([temps, np.full((len(temps), 1 + 2 * n_modes), np.nan)])
+        return ChunkResult(rows, [f"invalid parameters: {err}"] * len(temps), np.zeros((len(temps), n_modes), bool))
 
     def solve(task, executor=None):
+        try:
+            args = arguments(task)
+        except InputError as err:
+            result = invalid(task, err)
+            if executor is None:
+                return result
+            from concurrent.futures import Future
+
+            done = Future()
+            done.set_result(result)
+            return done
         if executor is None:
-            return _solve_chunk(*arguments(task))
-        return executor.submit(_solve_chunk, *arguments(task))
+            return _solve_chunk(*args)
+        return executor.submit(_solve_chunk, *args)
 
     def finish(task, result):
         _, rows = task
@@ -579,14 +665,12 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
             bar.update(len(rows))
 
     try:
-        _run(tasks, solve, finish, executor)
-    except ConvergenceError as err:
-        k = next((k for k, rows in tasks if not table.done[rows].all()), None)
-        where = grid.label(k) if k is not None else ""
-        raise ConvergenceError(f"{where}: {err}" if where else str(err), err.mode, err.last) from None
+        _run(tasks, solve, finish, executor, lambda task: grid.label(task[0]))
     finally:
         if bar is not None:
             bar.close()
+        if output is not None and table.done.any():
+            table.write()  # what was done stays, also when the sweep stops early
     return SweepResult(columns, table.data, grid.names, tuple(table.status), table.switches, bool(track))
 
 

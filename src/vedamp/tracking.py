@@ -91,7 +91,7 @@ import numpy as np
 
 from .errors import ConvergenceError, InputError
 from .assembly import reduced_residuals
-from .modal import ModalResult, Mode, mode_count, modes_at
+from .modal import ModalResult, Mode, mode_count, modes_at, unit_shape
 
 from .nep.continuation import newton
 from .nep.vectors import mac, normaliser
@@ -1244,12 +1244,6 @@ def branch_switches(model, temperatures, results, options: TrackingOptions | Non
 # -- modes tracked along temperature ---------------------------------------------------------------------------
 
 
-def _unit(v):
-    """``v`` scaled so that its largest entry is 1 (as ``Mode.vector``)."""
-    k = int(np.argmax(np.abs(v)))
-    return v / v[k] if v[k] != 0 else v
-
-
 def track_modes(model, temperatures, lowest: int | None = None,
                 options: TrackingOptions | None = None) -> list[ModalResult]:
     """Modes followed continuously along temperature from the first grid point.
@@ -1478,7 +1472,7 @@ def _results(model, temps, table, first: ModalResult):
              for k, row in enumerate(table)]
     omega1 = np.array([row[0].omega for row in modes])
     sm = sum_of_drifts_at(model, omega1, np.array(temps))
-    return [ModalResult(temps[k], tuple(modes[k]), float(sm[k])) for k in range(len(temps))]
+    return [ModalResult(temps[k], tuple(modes[k]), float(sm[k]), model.structure.kind) for k in range(len(temps))]
 
 
 def _as_mode(item, start: Mode, n: int, residual) -> Mode:
@@ -1494,7 +1488,7 @@ def _as_mode(item, start: Mode, n: int, residual) -> Mode:
         return Mode(start.number, start.eigenvalue, start.vector, start.omega, start.damping_ratio, True, None,
                     (), reason, start.undamped_omega)
     _, values, vectors, note = item
-    q = _unit(np.asarray(vectors[0][:n], dtype=complex))
+    q = unit_shape(np.asarray(vectors[0][:n], dtype=complex))
     s = complex(values[0])
     if kind == "pair":
         r1, r2 = (float(v.real) for v in values)

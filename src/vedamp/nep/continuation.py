@@ -79,6 +79,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import limits
 from .split import SplitOperator, Term
 from .vectors import mac, normaliser
 
@@ -94,8 +95,7 @@ CONTOUR_HALVINGS = 4
 #: ... and its first step from ``t = 0`` is ``relative_initial_step`` times this.
 CONTOUR_FIRST_STEP = 1e-3
 
-#: Degenerate branches of a sparse operator larger than this get no least-squares steps (they would be dense).
-LEAST_SQUARES_DENSE_LIMIT = 2000
+LEAST_SQUARES_DENSE_LIMIT = limits.LEAST_SQUARES_DENSE_LIMIT
 
 #: Names of the recovery routes, as in :attr:`Branch.recovery`.
 RELATIVE_STEPS = "relative steps"
@@ -1047,7 +1047,6 @@ def _batches(op, s, p, opt) -> list:
     ones (whose branches start together).  Sparse operators loop over the
     branches anyway: one piece.
     """
-    from .. import limits
 
     B = len(s)
     per_branch = 4 * 16 * (op.size + 1) ** 2

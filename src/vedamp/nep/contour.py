@@ -63,6 +63,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import limits
+
 from ..errors import ConvergenceError, InputError
 from .continuation import newton
 from .vectors import mac, normaliser
@@ -97,8 +99,7 @@ _G7[[1, 3, 5, 9, 11, 13]] = np.concatenate([_WG[:-1], _WG[:-1][::-1]])
 _G7[7] = _WG[-1]
 _EPS = np.finfo(float).eps
 
-#: Memory for the inverses of one batch of nodes on the dense path (complex numbers: 64 MB).
-DENSE_NODE_BUDGET = 4_000_000
+DENSE_NODE_BUDGET = limits.DENSE_NODE_BUDGET
 
 
 # -- regions ---------------------------------------------------------------------------------------

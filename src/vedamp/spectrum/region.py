@@ -211,7 +211,7 @@ def default_region(model, temperature=None, operator_real: bool | None = None) -
     return Rectangle(-REGION_GROWTH * R, re1, im0, REGION_GROWTH * R)
 
 
-def parse_region(text: str, option: str = "--region") -> Rectangle:
+def parse_region(text: str, option: str = "region") -> Rectangle:
     """Parse ``RE0:RE1,IM0:IM1`` (a rectangle of the s-plane, 1/s).
 
     Parameters

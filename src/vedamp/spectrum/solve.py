@@ -9,7 +9,7 @@ import numpy as np
 from .. import limits
 from ..assembly import contour_operator, model_terms
 from ..errors import ConvergenceError, InputError
-from ..modal import modes_at
+from ..modal import modes_at, problem_temperatures
 from ..nep.contour import ContourOptions, Rectangle, contour_eigenvalues
 from ..polynomials import common_power, network_polynomials
 from ..structure import as_dense
@@ -53,15 +53,6 @@ def _pole_correction(model, op_temps):
         return h
 
     return for_problem
-
-
-def _temperature_list(model, temperatures):
-    temps = list(temperatures)
-    if any(t is None for t in temps):
-        if not all(t is None for t in temps):
-            raise ValueError("temperatures must be all numbers or all None")
-        return temps, None
-    return temps, np.asarray(temps, dtype=float)
 
 
 def _below_axis(region, real: bool):
@@ -117,10 +108,12 @@ def spectra_at(model, temperatures, region=None, options=None, lowest: int | Non
     -------
     list of Spectrum
     """
+    from ..modal import at_reference
     from ..solvers import spectrum_method
 
+    temps = list(temperatures)
     solver = spectrum_method(method, model)
-    return solver.solve(model, list(temperatures), region, options, lowest)
+    return solver.solve(at_reference(model, temps), temps, region, options, lowest)
 
 
 def structural_reference(model, temperatures, region, lowest):
@@ -136,7 +129,7 @@ def structural_reference(model, temperatures, region, lowest):
     if region is None and model.n > limits.ALL_MODES_LIMIT:
         raise InputError("region", f"the model has {model.n} degrees of freedom: give the rectangle to search "
                                    "(RE0:RE1,IM0:IM1); its whole spectrum is out of reach")
-    temps, op_temps = _temperature_list(model, temperatures)
+    temps, op_temps = problem_temperatures(temperatures)
     if lowest is None and region is not None and model.n > limits.PARTIAL_ABOVE:
         lowest = _lowest_for(model, region)
     partial = lowest is not None and lowest < model.n
