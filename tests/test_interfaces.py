@@ -7,6 +7,8 @@ null vector of D(s) for mode shapes, the exact linearisation for the "exact" met
 from __future__ import annotations
 
 import builtins
+import csv
+import io
 import json
 
 import numpy as np
@@ -92,10 +94,10 @@ def test_a_shear_frame_is_sparse_above_the_limit():
     small = vedamp.shear_frame([5000.0] * 10, [2.6e6] * 10)
     big = vedamp.shear_frame([5000.0] * 300, [2.6e6] * 300)
     assert not small.sparse and big.sparse
-    np.testing.assert_allclose(big.stiffness.toarray()[:10, :10], vedamp.shear_frame([5000.0] * 300, [2.6e6] * 300)
-                               .stiffness.toarray()[:10, :10])
-    k = 2.6e6
-    assert big.stiffness[0, 0] == 2 * k and big.stiffness[299, 299] == k and big.stiffness[5, 6] == -k
+    k = 2.6e6  # the tridiagonal stiffness of a shear frame, written out
+    K = k * (np.diag([2.0] * 299 + [1.0]) - np.eye(300, k=1) - np.eye(300, k=-1))
+    np.testing.assert_array_equal(big.stiffness.toarray(), K)
+    np.testing.assert_array_equal(big.mass.toarray(), 5000.0 * np.eye(300))
 
 
 # -- one result interface -----------------------------------------------------------------------------------
@@ -108,16 +110,22 @@ def results_of_every_kind():
 
 
 def test_every_result_has_the_interface(tmp_path):
-    pd = pytest.importorskip("pandas")
+    try:
+        import pandas as pd
+    except ImportError:  # the rest of the interface is tested without it
+        pd = None
     for res in results_of_every_kind():
         name = type(res).__name__
         text = repr(res)
         assert text.startswith(f"<{name}: ") and len(text) < 200 and "\n" not in text
-        frame = res.to_pandas()
-        assert isinstance(frame, pd.DataFrame) and len(frame) == len(res.table_rows())
         path = tmp_path / f"{name}.csv"
         assert res.to_csv(path) == path.read_text()
-        assert pd.read_csv(path).shape == frame.shape
+        rows = list(csv.reader(io.StringIO(path.read_text())))
+        assert rows[0] == list(res.table_columns()) and len(rows) == 1 + len(res.table_rows())
+        if pd is not None:
+            frame = res.to_pandas()
+            assert isinstance(frame, pd.DataFrame) and len(frame) == len(res.table_rows())
+            assert pd.read_csv(path).shape == frame.shape
         html = res._repr_html_()
         assert html.startswith("<table>") and "</table>" in html
         fig = res.plot(tmp_path / f"{name}.png")

@@ -99,10 +99,18 @@ def _plausibility(model, quiet: bool, omega1=None):
         _warn(note)
 
 
-def _plot_targets(path, model_path, output=None):
-    """Check ``--plot FILE`` before computing (format, folder, not the model file nor the ``--output`` file)."""
+#: Most temperatures a ``modes`` or ``frf`` figure draws (one panel each).
+MAX_PANELS = 12
+
+
+def _plot_targets(path, model_path, output=None, panels: int = 1):
+    """Check ``--plot FILE`` before computing (format, folder, not the model file nor the ``--output`` file,
+    at most :data:`MAX_PANELS` panels)."""
     if path is None:
         return None
+    if panels > MAX_PANELS:
+        raise InputError("--plot", f"draws one panel per temperature, at most {MAX_PANELS}; {panels} were given "
+                                   "(plot fewer, or use sweep --plot for many)")
     from .files import check_plot_path
 
     targets = check_plot_path(path, "--plot", protect=(model_path,))
@@ -161,7 +169,7 @@ def modes(model, temperature, fmt, every, region, lowest, method, plot_path, qui
     if region is not None and not every:
         raise InputError("--region", "needs --all")
     temps = _temperatures(temperature)
-    targets = _plot_targets(plot_path, model)
+    targets = _plot_targets(plot_path, model, panels=len(temps or [None]))
     m = _load(model)
     temps = _check_temperatures(temps, m) or [m.temperature]
     if every:
@@ -220,7 +228,7 @@ def frf(model, temperature, omega, fmt, plot_path, quiet):
     if start < 0 or stop < 0:
         raise InputError("--omega", "frequencies must not be negative")
     temps = _temperatures(temperature)
-    targets = _plot_targets(plot_path, model)
+    targets = _plot_targets(plot_path, model, panels=len(temps or [None]))
     m = _load(model)
     temps = _check_temperatures(temps, m) or [m.temperature]
     _plausibility(m, quiet)

@@ -53,8 +53,10 @@ class Mode:
     overdamped : bool
         The pair reached the real axis (or, for α < 1, the branch cut).
     residual : float or None
-        Relative residual of eq. 10, ``‖D(s)q‖ / (Σ|coefficient|·‖matrix‖·‖q‖)``;
-        None when no eigenvalue was reached (branch cut).
+        Relative residual of eq. 10 after the diagonal scaling
+        ``S = diag(1/√K_ii)``, ``‖S D(s) q‖ / (Σ|coefficient|·‖S matrix S‖·‖S⁻¹q‖)``
+        (:func:`vedamp.assembly.reduced_residuals`); the larger of the two for an
+        overdamped pair; None when no eigenvalue was reached (branch cut).
     real_roots : tuple of float
         Both real roots of an overdamped pair, smaller magnitude first.
     reason : str

@@ -564,7 +564,9 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
     output : str or Path, optional
         CSV file written after every finished chunk (atomically), so an
         interrupted sweep keeps what was done.  Its last columns are
-        ``status`` and ``fingerprint`` (of the model and the grid).
+        ``branch_switch``, ``status`` and ``fingerprint`` (of the model and the
+        grid).  Rewritten at most every :data:`WRITE_INTERVAL` seconds, and when
+        the sweep ends or stops; ``FILE.lock`` keeps a second writer out.
     resume : bool
         Reuse the rows of ``output`` that match the grid, computing only the
         rest; a file of another model or grid is refused.

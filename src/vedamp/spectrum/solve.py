@@ -21,33 +21,71 @@ __all__ = ["spectrum", "spectra_at", "contour_spectra", "classified_spectra", "s
            "search_region", "empty_spectrum"]
 
 
+def _winding(f, region, max_points: int = 2**16) -> int:
+    """Winding number of a scalar function ``f`` along the region's boundary (its zeros minus poles inside).
+
+    The boundary is sampled densely, finer until the phase of ``f`` moves by
+    at most π/4 between neighbouring samples.
+    """
+    m = 256
+    while True:
+        t = np.linspace(0.0, 1.0, m, endpoint=False)
+        values = np.concatenate([f(z(t)) for z, _ in region.segments()])
+        steps = np.angle(np.roll(values, -1) / values)
+        if np.max(np.abs(steps)) <= 0.25 * np.pi or m >= max_points:
+            return int(round(float(np.sum(steps)) / (2.0 * np.pi)))
+        m *= 2
+
+
+def _layer_rank(owner) -> int:
+    """Numerical rank of a layer's matrix (dense eigenvalues; refused above the dense limit)."""
+    if owner.matrix.shape[0] > limits.DENSE_TERM_LIMIT:
+        raise InputError("region", f"layer {owner.index + 1}'s B(s) has a pole inside the region; counting the "
+                                   f"eigenvalues there needs the rank of its {owner.matrix.shape[0]}-DOF matrix, "
+                                   "which is out of reach: choose a region that leaves the pole out")
+    lam = np.linalg.eigvalsh(as_dense(owner.matrix))
+    return int(np.sum(np.abs(lam) > 1e-12 * max(float(np.max(np.abs(lam))), 1e-300)))
+
+
 def _pole_correction(model, op_temps):
-    """``f'/f`` for the poles of the layers' terms, per problem (None if there are none).
+    """``f'/f`` for the poles of the layers' terms, per problem and region (None if no layer has poles).
 
     A layer whose network has poles enters the operator as ``B_l(s) A_l``;
     ``det T`` has a pole of order ``rank A_l`` at each zero of ``D_l`` (its
-    common factor with ``N_l`` removed), so ``f = Π_l D_l^(rank A_l)``.
+    common factor with ``N_l`` removed), so ``f = Π_l D_l^(rank A_l)``.  Only
+    the layers whose ``D_l`` has zeros inside the region contribute (a
+    winding number tells), and only their ranks are computed.
     """
     items = []
     for owner in model_terms(model):
         if owner.kind != "layer" or not owner.network.has_poles:
             continue
-        lam = np.linalg.eigvalsh(as_dense(owner.matrix))
-        rank = int(np.sum(np.abs(lam) > 1e-12 * max(float(np.max(np.abs(lam))), 1e-300)))
         try:
             e0 = common_power(*network_polynomials(owner.network))
         except TypeError:
             e0 = 0.0
-        items.append((owner, rank, e0))
+        items.append((owner, e0))
     if not items:
         return None
     shifts = model.shift_factors(op_temps)
+    ranks = {}
 
-    def for_problem(p):
+    def for_problem(p, region):
+        inside = []
+        for owner, e0 in items:
+            a = shifts[owner.row, p]
+            reduced = lambda z, owner=owner, e0=e0, a=a: owner.network.parts(z, a).D * np.power(z, -e0)
+            if _winding(reduced, region):
+                if owner.index not in ranks:
+                    ranks[owner.index] = _layer_rank(owner)
+                inside.append((owner, ranks[owner.index], e0, a))
+        if not inside:
+            return None
+
         def h(s):
             out = np.zeros(len(s), dtype=complex)
-            for owner, rank, e0 in items:
-                parts = owner.network.parts(s, shifts[owner.row, p])
+            for owner, rank, e0, a in inside:
+                parts = owner.network.parts(s, a)
                 out += rank * (parts.dD / parts.D - e0 / s)
             return out
         return h
@@ -227,7 +265,7 @@ def contour_spectra(model, temperatures, region=None, options: ContourOptions | 
 
     def solve_at(split, context, reg, p, T):
         unscale, correction = context
-        res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p))
+        res = contour_eigenvalues(split, reg, p, options, None if correction is None else correction(p, reg))
         return res if unscale is None else replace(res, vectors=res.vectors * unscale[None, :])
 
     return classified_spectra(model, temperatures, region, lowest, prepare, solve_at)
