@@ -346,7 +346,11 @@ def _local_executor(workers: int, quiet: bool):
 @click.option("--track", is_flag=True,
               help="Follow each branch continuously along temperature from the first temperature (MAC-based) "
                    "instead of labelling every point by itself.")
-def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error, track):
+@click.option("--no-switch-check", "no_switch_check", is_flag=True,
+              help="Do not look for labels that hand over to another branch between neighbouring temperatures "
+                   "(faster on coarse grids; the branch_switch column then stays empty).")
+def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error, track,
+          no_switch_check):
     """Sweep MODEL over temperatures and any model parameters.
 
     CSV columns: the varied parameters, temperature, omega_1..n,
@@ -379,7 +383,8 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         chunk = max(1, -(-n_temps // (4 * workers)))
     try:
         result = run_sweep(m, temps, axes, executor=executor, chunk_size=chunk, progress=progress,
-                           output=output, resume=resume, lowest=lowest, on_error=on_error, track=track)
+                           output=output, resume=resume, lowest=lowest, on_error=on_error, track=track,
+                           check_switches=not no_switch_check)
     except InputError as err:
         if err.field in axes or err.field.startswith(("dampers", "layers", "structure", "materials")):
             raise InputError(f"--vary {err.field}", err.message) from None

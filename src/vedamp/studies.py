@@ -398,7 +398,35 @@ def _switches(model, temperatures, results, n: int) -> np.ndarray:
     return flags
 
 
-def _solve_chunk(model, temperatures, options=None, lowest=None, skip=False, previous=None, track=False):
+@dataclass(frozen=True)
+class SolveSettings:
+    """How a sweep solves each point.
+
+    Attributes
+    ----------
+    options : optional
+        Options of the modes method (:func:`vedamp.modes_at`).
+    lowest : int or None
+        Only the lowest modes.
+    skip : bool
+        A point the solver cannot do gets a row of NaN and a status instead
+        of raising :class:`ConvergenceError`.
+    track : bool
+        Follow each branch from the first temperature
+        (:func:`vedamp.tracking.track_modes`) instead of labelling each point.
+    switches : bool
+        Check where a label changes branch between neighbouring temperatures
+        (:func:`vedamp.tracking.branch_switches`; dense models).
+    """
+
+    options: object = None
+    lowest: int | None = None
+    skip: bool = False
+    track: bool = False
+    switches: bool = True
+
+
+def _solve_chunk(model, temperatures, settings: SolveSettings = SolveSettings(), previous=None):
     """The rows of one model at some temperatures (:class:`ChunkResult`).
 
     Module-level so that process pools and Dask workers can run it.
@@ -407,18 +435,12 @@ def _solve_chunk(model, temperatures, options=None, lowest=None, skip=False, pre
     ----------
     model : Model
     temperatures : sequence of float
-    options, lowest
-        As for :func:`vedamp.modes_at`.
-    skip : bool
-        A point the solver cannot do gets a row of NaN and a status instead
-        of raising :class:`ConvergenceError`.
+    settings : SolveSettings
     previous : float, optional
         The sweep's temperature before the first of these (its labels are
         compared with the first's for branch switches).
-    track : bool
-        Follow each branch from the first temperature
-        (:func:`vedamp.tracking.track_modes`) instead of labelling each point.
     """
+    options, lowest, skip, track = settings.options, settings.lowest, settings.skip, settings.track
     from .modal import mode_count
 
     n = mode_count(model, lowest)
@@ -436,7 +458,8 @@ def _solve_chunk(model, temperatures, options=None, lowest=None, skip=False, pre
     else:
         lead = [] if previous is None else [float(previous)]
         results, status = _labelled(model, lead + temps, options, lowest, skip)
-        switches = _switches(model, lead + temps, results, n)[len(lead):]
+        switches = (_switches(model, lead + temps, results, n)[len(lead):] if settings.switches
+                    else np.zeros((len(temps), n), dtype=bool))
         results, status = results[len(lead):], status[len(lead):]
     rows = np.array([_row(r) if r is not None else [T] + [math.nan] * (1 + 2 * n) for r, T in zip(results, temps)],
                     dtype=float)
@@ -542,7 +565,8 @@ def _run(tasks, solve, finish, executor, label):
 
 
 def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None, progress=False,
-          output=None, resume=False, options=None, lowest=None, on_error="skip", track=False) -> SweepResult:
+          output=None, resume=False, options=None, lowest=None, on_error="skip", track=False,
+          check_switches=True) -> SweepResult:
     """Modal characteristics on a grid of temperatures and parameters.
 
     Parameters
@@ -585,6 +609,11 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
         instead of labelling every point by itself (each point's temperatures
         are then one task).  Without it, :attr:`SweepResult.switches` flags the
         rows where a label changed branch.
+    check_switches : bool
+        Look for those label changes (dense models).  They are found by
+        following every mode's roots between neighbouring temperatures, which
+        costs about half the solve on a grid of 1 °C and up to three times it
+        on a coarse one; ``False`` skips that (the flags stay False).
 
     Returns
     -------
@@ -602,16 +631,18 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
     if on_error not in ON_ERROR:
         raise InputError("on_error", f"must be one of {', '.join(ON_ERROR)}, got {on_error!r}")
     grid = _grid(model, temperatures, dict(vary or {}))
+    settings = SolveSettings(options, lowest, on_error == "skip", bool(track), bool(check_switches))
     if output is None:
-        return _sweep(grid, None, executor, chunk_size, progress, resume, options, lowest, on_error, track)
+        return _sweep(grid, settings, None, executor, chunk_size, progress, resume)
     from .files import OutputLock
 
     with OutputLock(output):  # one writer per file, from the resume's read to the last row
-        return _sweep(grid, output, executor, chunk_size, progress, resume, options, lowest, on_error, track)
+        return _sweep(grid, settings, output, executor, chunk_size, progress, resume)
 
 
-def _sweep(grid, output, executor, chunk_size, progress, resume, options, lowest, on_error, track) -> SweepResult:
+def _sweep(grid, settings: SolveSettings, output, executor, chunk_size, progress, resume) -> SweepResult:
     """:func:`sweep` on a checked grid."""
+    lowest, track, skip = settings.lowest, settings.track, settings.skip
     from .fingerprint import fingerprint, model_fingerprint
     from .modal import mode_count
 
@@ -626,7 +657,6 @@ def _sweep(grid, output, executor, chunk_size, progress, resume, options, lowest
         table.done[:] = np.repeat(done, len(grid.temperatures))
         chunk_size = None
     tasks = _tasks(grid, table.done, chunk_size)
-    skip = on_error == "skip"
     bar = _progress_bar(progress, grid.rows, int(table.done.sum()))
     n_modes = table.switches.shape[1]
 
@@ -634,7 +664,7 @@ def _sweep(grid, output, executor, chunk_size, progress, resume, options, lowest
         k, rows = task
         index = rows - k * len(grid.temperatures)
         previous = grid.temperatures[index[0] - 1] if index[0] > 0 and not track else None
-        return grid.model_at(k), grid.temperatures[index], options, lowest, skip, previous, track
+        return grid.model_at(k), grid.temperatures[index], settings, previous
 
     def invalid(task, err):
         """The rows of a point whose parameters make no valid model (skipped, or raised again)."""
