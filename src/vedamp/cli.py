@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 import click
 
@@ -169,8 +170,12 @@ def modes(model, temperature, fmt, every, region, lowest, method, plot_path, qui
     if region is not None and not every:
         raise InputError("--region", "needs --all")
     temps = _temperatures(temperature)
-    targets = _plot_targets(plot_path, model, panels=len(temps or [None]))
+    several = every and temps is not None and len(temps) > 1  # --all: one figure per temperature
+    plots = [_numbered(plot_path, t) for t in temps] if several and plot_path is not None else [plot_path]
+    targets = [_plot_targets(p, model, panels=1 if every else len(temps or [None])) for p in plots]
     m = _load(model)
+    for p in plots:
+        _protect_data_files(m, None, p)
     temps = _check_temperatures(temps, m) or [m.temperature]
     if every:
         from .spectrum import parse_region, spectra_at
@@ -186,16 +191,30 @@ def modes(model, temperature, fmt, every, region, lowest, method, plot_path, qui
         _echo_json(results[0].to_dict() if len(results) == 1 else [r.to_dict() for r in results])
     else:
         click.echo("\n\n".join(r.table() for r in results))
-    if targets is not None:
+    if plot_path is not None:
         from .plotting import plot_mode_shapes, plot_spectrum, save_figure
 
         if every:
-            for r, t in zip(results, temps):
-                fig = plot_spectrum(r)
-                save_figure(fig, plot_path if len(results) == 1 else _numbered(plot_path, t))
+            for r, path in zip(results, plots if several else [plot_path]):
+                save_figure(plot_spectrum(r), path)
         else:
             save_figure(plot_mode_shapes(results, title=f"Mode shapes of {os.path.basename(model)} "
                                                         "(largest component 1)"), plot_path)
+
+
+def _protect_data_files(model, *outputs):
+    """Refuse outputs that are one of the matrix files the model was read from."""
+    from .files import check_output, plot_files
+    from .modelfile import data_files
+
+    sources = data_files(model)
+    if not sources:
+        return
+    for path, option in zip(outputs, ("--output", "--plot")):
+        if path is None:
+            continue
+        for target in ([Path(path)] if option == "--output" else [t for t, _ in plot_files(path, option)]):
+            check_output(target, option, protect=sources)
 
 
 def _numbered(path, temperature):
@@ -230,6 +249,7 @@ def frf(model, temperature, omega, fmt, plot_path, quiet):
     temps = _temperatures(temperature)
     targets = _plot_targets(plot_path, model, panels=len(temps or [None]))
     m = _load(model)
+    _protect_data_files(m, None, plot_path)
     temps = _check_temperatures(temps, m) or [m.temperature]
     _plausibility(m, quiet)
     w = np.linspace(start, stop, count)
@@ -370,6 +390,7 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         check_output(output, "--output", protect=(model,))
     targets = _plot_targets(plot_path, model, output)
     m = _load(model)
+    _protect_data_files(m, output, plot_path)
     _check_temperatures(temps, m)
     _plausibility(m, quiet)
     executor = _local_executor(workers, quiet)

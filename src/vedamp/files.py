@@ -50,6 +50,7 @@ _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
           (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
           (stat.S_ISSOCK, "a socket"))
 _NONBLOCK = getattr(os, "O_NONBLOCK", 0)
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _CLOEXEC = getattr(os, "O_CLOEXEC", 0)
 
 
@@ -190,11 +191,15 @@ def read_text_file(path, field: str, max_bytes: int = MODEL_FILE_MAX_BYTES, *, w
         ``max_bytes``, or not UTF-8.
     """
     subject = _subject(path, field)
-    with open_regular_file(path, field, what=what) as fh:
-        size = os.fstat(fh.fileno()).st_size
-        if size <= max_bytes:
-            data = fh.read(max_bytes + 1)
-            size = max(size, len(data))
+    try:
+        with open_regular_file(path, field, what=what) as fh:
+            size = os.fstat(fh.fileno()).st_size
+            if size <= max_bytes:
+                # read what the file holds (and a little more, for a file that grows): never reserve max_bytes
+                data = fh.read(min(max_bytes, size + 65536) + 1)
+                size = max(size, len(data))
+    except OSError as err:  # e.g. /proc/self/mem: a regular file that cannot be read
+        raise InputError(field, f"{subject}cannot be read ({err.strerror or type(err).__name__})") from None
     if size > max_bytes:
         raise InputError(field, f"{subject}is {human_bytes(size)} ({size} bytes), larger than the "
                                 f"{human_bytes(max_bytes)} ({max_bytes} bytes) a {what} may have")
@@ -266,7 +271,8 @@ def check_output(path, field: str = "output", *, protect=()) -> OutputFile:
     InputError
         Empty path or a folder name (trailing ``/``); the target is a
         directory, device, FIFO or socket, a read-only file or a protected
-        file; its folder does not exist or is not writable.
+        file, or named like a lock file (``*.lock``); its folder does not
+        exist or is not writable.
     """
     text = os.fspath(path)
     if not text.strip():
@@ -281,6 +287,8 @@ def check_output(path, field: str = "output", *, protect=()) -> OutputFile:
     except ValueError:
         raise InputError(field, f"not a valid path: {text!r}") from None
     shown = text if target == Path(os.path.abspath(text)) else f"{text} (a link to {target})"
+    if target.name.endswith(".lock"):
+        raise InputError(field, f"{shown}: names ending in .lock are vedamp's lock files; choose another name")
     if st is not None:
         if not stat.S_ISREG(st.st_mode):
             raise InputError(field, f"{shown} is {_kind(st.st_mode)}: refusing to write to it")
@@ -323,16 +331,36 @@ def check_plot_path(path, field: str = "plot", *, protect=()) -> list[OutputFile
     InputError
         Unknown suffix (naming the accepted ones), or as :func:`check_output`.
     """
-    path = Path(path)
-    suffix = path.suffix.lower().lstrip(".")
-    if not path.suffix:
-        targets = [path.with_suffix(".png"), path.with_suffix(".svg")]
-    elif suffix in PLOT_FORMATS:
-        targets = [path]
-    else:
-        raise InputError(field, f"cannot save a figure as {path.suffix!r} ({path.name}): use one of "
-                                f"{', '.join('.' + s for s in PLOT_FORMATS)}, or no suffix for .png and .svg")
+    targets = [target for target, _ in plot_files(path, field)]
     return [check_output(target, field, protect=protect) for target in targets]
+
+
+def plot_files(path, field: str = "plot") -> list:
+    """The files a figure saved to ``path`` goes to, with their formats: ``[(Path, "png"), …]``.
+
+    A name's suffix is read as :func:`os.path.splitext` does (leading dots are
+    part of the name, ``..svg`` has none); without one the figure goes to
+    ``path.png`` and ``path.svg``.  One rule for checking and for saving
+    (:func:`vedamp.plotting.save_figure`), so a figure is never written under
+    a name that was not checked.
+
+    Raises
+    ------
+    InputError
+        An empty name, or a suffix that is not one of :data:`PLOT_FORMATS`.
+    """
+    text = os.fspath(path)
+    name = os.path.basename(text.rstrip("/")) if text else ""
+    if not name or name in (".", "..") or text.endswith(("/", os.sep)):
+        raise InputError(field, f"{text!r} is not a file name")
+    root, ext = os.path.splitext(text)
+    suffix = ext.lower().lstrip(".")
+    if not ext:
+        return [(Path(text + ".png"), "png"), (Path(text + ".svg"), "svg")]
+    if suffix not in PLOT_FORMATS:
+        raise InputError(field, f"cannot save a figure as {ext!r} ({name}): use one of "
+                                f"{', '.join('.' + s for s in PLOT_FORMATS)}, or no suffix for .png and .svg")
+    return [(Path(text), suffix)]
 
 
 def _umask() -> int:
@@ -545,11 +573,18 @@ class OutputLock:
 
     def _try_take_over(self):
         try:
-            fd = os.open(self.lock_path, os.O_RDWR | _CLOEXEC)
+            fd = os.open(self.lock_path, os.O_RDWR | _CLOEXEC | _NOFOLLOW | _NONBLOCK)
         except FileNotFoundError:
             return None  # released meanwhile: try creating again
         except OSError as err:
+            if os.path.islink(self.lock_path):
+                raise InputError(self.field, f"{self.lock_path} is a symbolic link, not a lock file of vedamp's: "
+                                             "remove it") from None
             raise self._fail(err) from None
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            os.close(fd)
+            raise InputError(self.field, f"{self.lock_path} is not a lock file of vedamp's (not a regular file): "
+                                         "remove it")
         try:
             if _fcntl is None and _pid_alive(self._holder(fd)):  # pragma: no cover
                 raise self._busy(fd)

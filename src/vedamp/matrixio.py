@@ -100,6 +100,8 @@ def _check_mtx_header(fh, field, path, size: int):
         what = "rows columns entries" if want == 3 else "rows columns"
         raise InputError(field, f"{path.name}: the size line must be '{what}' (whole numbers), got {text[:60]!r}")
     rows, cols = int(parts[0]), int(parts[1])
+    if rows == 0 or cols == 0:
+        raise InputError(field, f"{path.name}: declares a {rows} x {cols} matrix: a matrix needs rows and columns")
     available = size - fh.tell()
     if layout == "coordinate":
         nnz = int(parts[2])
@@ -260,8 +262,38 @@ def read_matrix(path, field: str, name: str | None = None):
             raise InputError(field, f"cannot read {path.name} as a {suffix} file ({_first_line(err)})") from None
 
 
+def _valid_sparse(value, field, path):
+    """``value`` if it is not a sparse matrix, or one whose index arrays are consistent; else InputError.
+
+    scipy's compiled routines trust the index arrays: out-of-range or
+    negative indices (a damaged or hand-made file) crash the process.
+    """
+    if not hasattr(value, "tocsr"):
+        return value
+    try:
+        if hasattr(value, "check_format"):
+            value.check_format(full_check=True)
+        if hasattr(value, "indices") and len(value.indices):
+            bound = value.shape[1] if value.format in ("csr", "bsr") else value.shape[0]
+            if value.format == "bsr":
+                bound = value.shape[1] // value.blocksize[1]
+            if int(value.indices.min()) < 0 or int(value.indices.max()) >= bound:
+                raise ValueError("an index is out of range")
+        if hasattr(value, "row") and len(value.row):  # coo
+            if (value.row.min() < 0 or value.col.min() < 0 or value.row.max() >= value.shape[0]
+                    or value.col.max() >= value.shape[1]):
+                raise ValueError("an index is out of range")
+    except (ValueError, TypeError, IndexError) as err:
+        raise InputError(field, f"{path.name}: a damaged sparse matrix ({_first_line(err)})") from None
+    return value
+
+
 def _read(fh, field, path, suffix, size, name):
-    """The matrix in the open file ``fh`` (see :func:`read_matrix`)."""
+    """The matrix in the open file ``fh`` (see :func:`read_matrix`), its sparse index arrays checked."""
+    return _valid_sparse(_load(fh, field, path, suffix, size, name), field, path)
+
+
+def _load(fh, field, path, suffix, size, name):
     if suffix == ".mtx":
         import scipy.io
 

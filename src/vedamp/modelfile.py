@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import sys
 import tomllib
 from importlib import resources
@@ -31,7 +32,7 @@ from .rheology import NAMED_MODELS, make_model, parse_network
 from .structure import Structure, check_definite, shear_frame
 from .temperature import WLF, Material
 
-__all__ = ["load_model", "parse_model", "example_text", "EXAMPLE_NAME", "EXAMPLES", "example_files",
+__all__ = ["load_model", "parse_model", "data_files", "example_text", "EXAMPLE_NAME", "EXAMPLES", "example_files",
            "write_example"]
 
 EXAMPLE_NAME = "paper.toml"
@@ -99,19 +100,39 @@ def write_example(name: str, directory) -> Path:
     """Copy an example's model file and data files into ``directory``.
 
     The data files keep their paths relative to the model file, so the copy
-    loads as it is.  Returns the path of the written model file.
+    loads as it is.  Returns the path of the written model file.  A file
+    already there is left alone if it is the example's, and refused
+    otherwise (it may be a user's edited copy); every file is checked before
+    any is written.
+
+    Raises
+    ------
+    InputError
+        (field ``output``) a file there that differs, or one that cannot be
+        written (a device, a folder, a read-only file …).
     """
+    from .files import atomic_write, check_output
+
     directory = Path(directory)
     model, data = EXAMPLES.get(name, (None, ()))
     files = example_files(name)
+    plan = []
+    for rel, src in zip((model, *data), files):
+        dest = directory.joinpath(*rel.split("/"))
+        content = src.read_bytes()
+        if dest.is_file() and not dest.is_symlink() and dest.read_bytes() == content:
+            continue
+        if os.path.lexists(dest):
+            raise InputError("output", f"{dest} exists and is not the example's: remove it or give another folder")
+        plan.append((dest, content))
     try:
-        directory.mkdir(parents=True, exist_ok=True)
-        for rel, src in zip((model, *data), files):
-            dest = directory.joinpath(*rel.split("/"))
+        for dest, _ in plan:
             dest.parent.mkdir(parents=True, exist_ok=True)
-            dest.write_bytes(src.read_bytes())
+            check_output(dest, "output")
+        for dest, content in plan:
+            atomic_write(dest, content.decode("utf-8"))
     except OSError as err:
-        raise InputError("output", f"cannot write to {directory} ({err.__class__.__name__})") from None
+        raise InputError("output", f"cannot write to {directory} ({err.strerror or err.__class__.__name__})") from None
     return directory / model
 
 
@@ -433,6 +454,26 @@ def parse_model(data: dict, source: str = "model", base_dir=None) -> Model:
                                  f"{group.material.name!r}: the shift factor overflows")
     document = _absolute_paths(copy.deepcopy(data), base_dir)
     return Model(structure, tuple(dampers), temperature, document=document, layers=tuple(layers))
+
+
+def data_files(model) -> list[Path]:
+    """The matrix files a model read from a model file was built from (absolute paths), for protecting them."""
+    doc = model.document or {}
+    out = []
+
+    def add(value):
+        if isinstance(value, dict):
+            value = value.get("file")
+        if isinstance(value, str) and value.strip():
+            out.append(Path(value))
+
+    structure = doc.get("structure") if isinstance(doc.get("structure"), dict) else {}
+    for key in ("mass", "stiffness", "damping", "influence"):
+        add(structure.get(key))
+    for layer in doc.get("layers", []) if isinstance(doc.get("layers"), list) else []:
+        if isinstance(layer, dict):
+            add(layer.get("matrix"))
+    return out
 
 
 def load_model(path) -> Model:

@@ -27,7 +27,7 @@ from .demo import paper_document, paper_model
 from .modelfile import parse_model
 from .rheology import MODELS
 from .errors import InputError
-from .files import atomic_write
+from .files import atomic_write, check_output, check_plot_path
 from .results import csv_text
 from .plotting import pyplot as _pyplot
 from .plotting import save_figure
@@ -131,9 +131,17 @@ def run_paper(output, executor=None, progress=False) -> PaperStudy:
     PaperStudy
     """
     out = _folder(output)
+    for stem in STEMS:  # every file this writes, checked before anything is computed
+        check_output(out / f"{stem}.csv", "output")
+        check_plot_path(out / stem, "output")
     run = dict(executor=executor, progress=progress)
     files = figures_4_and_5(out, run) + figure_6(out, run) + figure_7(out, run) + placement_figure(out)
     return PaperStudy(tuple(files))
+
+
+#: The studies' files: STEM.csv, STEM.png and STEM.svg each.
+STEMS = ("fig4_omega1_sum_of_drifts", "fig5_damping_ratios", "fig6_damping_ratios_b1", "fig7_damping_ratios_alpha",
+         "placement")
 
 
 def _folder(output) -> Path:

@@ -45,16 +45,37 @@ def label(name: str) -> str:
 def save_figure(fig, path) -> list[Path]:
     """Save ``fig`` to ``path``; a path without a suffix gets both ``.png`` and ``.svg``.
 
+    The files and formats are those of :func:`vedamp.files.plot_files`, the
+    rule the command line checks them by before computing.
+
     Returns
     -------
     list of Path
         The files written.
+
+    Raises
+    ------
+    InputError
+        (field ``plot``) a file that cannot be written after all.
     """
-    path = Path(path)
-    targets = [path] if path.suffix else [path.with_suffix(".png"), path.with_suffix(".svg")]
-    for target in targets:
-        fig.savefig(target, dpi=150, bbox_inches="tight")
-    return targets
+    import logging
+
+    from .errors import InputError
+    from .files import plot_files
+
+    targets = plot_files(path)
+    quiet = logging.getLogger("matplotlib")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)  # e.g. "The PostScript backend does not support transparency": not the user's
+    try:
+        for target, fmt in targets:
+            try:
+                fig.savefig(target, format=fmt, dpi=150, bbox_inches="tight")
+            except OSError as err:
+                raise InputError("plot", f"cannot write {target} ({err.strerror or type(err).__name__})") from None
+    finally:
+        quiet.setLevel(level)
+    return [target for target, _ in targets]
 
 
 def plot_sweep(result, path=None, x=None, quantities=("omega_1", "sum_of_drifts", "damping_ratio_1",
