@@ -78,6 +78,25 @@ def _common_q(model, max_denominator=24):
     return q
 
 
+def pencil_rows(model, max_denominator: int = 24) -> int:
+    """Rows of the companion pencil :func:`exact_eigenvalues` builds (about): degree in ``z`` times the size.
+
+    Raises
+    ------
+    ValueError
+        An order that is not rational with a denominator of at most ``max_denominator``.
+    """
+    q = _common_q(model, max_denominator)
+    degree = 2 * q
+    size = model.n
+    for item in model.dampers + model.layers:
+        num, den = item.network.polynomial(q)
+        degree = max(degree, len(num) - 1, len(den) - 1)
+        if item.network.has_poles:
+            size += len(item.placements) if hasattr(item, "placements") else model.n
+    return degree * size
+
+
 def exact_eigenvalues(model, temperature=None, q: int | None = None, homotopy: float = 1.0) -> ExactSpectrum:
     """All eigenvalues of ``model`` on the principal sheet, by linearisation.
 

@@ -18,6 +18,8 @@ __all__ = [
     "DENSE_NODE_BUDGET",
     "LEAST_SQUARES_DENSE_LIMIT",
     "EXACT_METHOD_LIMIT",
+    "EXACT_MODES_PENCIL",
+    "EXACT_SPECTRUM_PENCIL",
     "MEMORY_BUDGET_BYTES",
     "MODEL_FILE_MAX_BYTES",
     "MAX_POINTS",
@@ -69,6 +71,13 @@ LEAST_SQUARES_DENSE_LIMIT = 2000
 #: The ``exact`` methods build a dense companion pencil of about 2q(n + internal DOFs) rows: models up to this
 #: many DOFs (400 rows for α = 1 and no series dampers: a second's work; α = 1/2 and KsB, 1600).
 EXACT_METHOD_LIMIT = 200
+
+#: Largest companion pencil (rows) of the ``exact`` modes method, which solves one at each of its hundreds of
+#: homotopy steps: the paper's frame is 20 rows at α = 1, 80 at α = 3/4 (KsB); 480 (α = 23/24) took a minute.
+EXACT_MODES_PENCIL = 240
+
+#: The same for the ``exact`` spectrum method (one pencil per temperature: 2000 rows take a few seconds).
+EXACT_SPECTRUM_PENCIL = 2000
 
 #: Largest array a file may declare (2 GiB): a dense matrix, or the index arrays of a sparse one
 #: (:mod:`vedamp.matrixio`); also the largest frequency response held at once.

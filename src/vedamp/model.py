@@ -123,7 +123,10 @@ class Layer:
     def __post_init__(self):
         if not isinstance(self.network, Network):
             raise TypeError(f"a layer's network must be a Network, got {self.network!r}")
-        object.__setattr__(self, "matrix", check_matrix("layers.matrix", self.matrix))
+        matrix = check_matrix("layers.matrix", self.matrix)
+        if not (matrix.nnz if is_sparse(matrix) else np.any(matrix)):
+            raise InputError("layers.matrix", "has no nonzero entry: the layer would add nothing to D(s)")
+        object.__setattr__(self, "matrix", matrix)
 
     def shift_factor(self, temperature):
         """Shift factor ``a_T`` of the layer's material (1 without one, or at ``None``)."""

@@ -179,10 +179,18 @@ def _matrix(value, where):
     return rows
 
 
+def _expanded(value: str, where: str) -> Path:
+    """``value`` as a path with ``~`` expanded; a ``~user`` that does not exist is the field's mistake."""
+    try:
+        return Path(value).expanduser()
+    except RuntimeError:  # "Could not determine home directory"
+        raise InputError(where, f"{value!r}: no such user's home folder") from None
+
+
 def _file_path(value, where, base_dir):
     if not value.strip():
         raise InputError(where, "file name is empty")
-    path = Path(value).expanduser()
+    path = _expanded(value, where)
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
     return path
@@ -221,8 +229,8 @@ def _absolute_paths(doc, base_dir):
         if not isinstance(table, dict) or key not in table:
             return
         value = table[key]
-        if isinstance(value, str) and value.strip() and not Path(value).expanduser().is_absolute():
-            table[key] = str(Path(base_dir) / Path(value).expanduser())
+        if isinstance(value, str) and value.strip() and not _expanded(value, key).is_absolute():
+            table[key] = str(Path(base_dir) / _expanded(value, key))
         elif isinstance(value, dict):
             fix(value, "file")
 
@@ -267,6 +275,9 @@ def _structure(table, base_dir=None) -> Structure:
                 influence = _number_list(value, "structure.influence")
             else:
                 influence = _matrix_value(value, "structure.influence", base_dir)
+                if 1 not in influence.shape:  # a vector: n x 1 or 1 x n (checked before anything is densified)
+                    raise InputError("structure.influence", f"must be a vector (n x 1 or 1 x n), got a "
+                                                            f"{influence.shape[0]} x {influence.shape[1]} matrix")
                 influence = influence.toarray() if hasattr(influence, "toarray") else influence
         drifts = table.get("drifts")
         if drifts is not None and not isinstance(drifts, list):

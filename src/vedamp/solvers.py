@@ -95,29 +95,39 @@ def register(problem: str, name: str, solve, summary: str, applies=None) -> Meth
     return method
 
 
-def _rational(model, max_denominator: int = 24):
-    """None if every fractional order of the model is rational with a small denominator, else why not."""
-    for item in model.dampers + model.layers:
+def _exact_applies(limit_name: str):
+    """``applies`` of an exact method: rational orders and a companion pencil of at most ``limits.<limit_name>`` rows."""
+
+    def applies(model, max_denominator: int = 24):
+        from . import limits
+        from .exact import pencil_rows
+
+        if model.sparse or model.n > limits.EXACT_METHOD_LIMIT:
+            return (f"is for small dense models (at most {limits.EXACT_METHOD_LIMIT} DOFs): its companion pencil "
+                    "is dense")
         try:
-            item.network.common_denominator(max_denominator)
+            rows = pencil_rows(model, max_denominator)
         except ValueError:
             return f"needs rational fractional orders (denominator at most {max_denominator})"
-    from . import limits
+        limit = getattr(limits, limit_name)
+        if rows > limit:
+            return (f"would solve a dense companion pencil of {rows} rows (at most {limit}): the orders' common "
+                    "denominator times the size is too large; use the default method")
+        return None
 
-    if model.sparse or model.n > limits.EXACT_METHOD_LIMIT:
-        return (f"is for small dense models (at most {limits.EXACT_METHOD_LIMIT} DOFs): its companion pencil is "
-                "dense")
-    return None
+    return applies
 
 
 register("modes", "continuation", "vedamp.modal:continuation_modes",
          "homotopy continuation from the undamped modes (any alpha, any size)")
 register("modes", "exact", "vedamp.exact:exact_modes",
-         "the homotopy followed through exact spectra (rational alpha, small models)", _rational)
+         "the homotopy followed through exact spectra (rational alpha, small models)",
+         _exact_applies("EXACT_MODES_PENCIL"))
 register("spectrum", "contour", "vedamp.spectrum.solve:contour_spectra",
          "Beyn's contour integrals with the argument principle (any alpha)")
 register("spectrum", "exact", "vedamp.exact:exact_spectra",
-         "every eigenvalue of the exact linearisation in the region (rational alpha, small models)", _rational)
+         "every eigenvalue of the exact linearisation in the region (rational alpha, small models)",
+         _exact_applies("EXACT_SPECTRUM_PENCIL"))
 
 
 def _lookup(problem: str, name, model) -> Method:

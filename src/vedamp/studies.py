@@ -193,7 +193,8 @@ class SweepResult(Result):
         params = tuple(columns[:columns.index("temperature")]) if parameters is None else tuple(parameters)
         status = tuple(texts["status"]) if "status" in texts else ()
         n = sum(1 for c in columns if c.startswith("omega_"))
-        switches = (np.array([switch_flags(t, n) for t in texts["branch_switch"]]).reshape(-1, n)
+        switches = (np.array([switch_flags(t, n, f"{path}: row {i + 2}, branch_switch")
+                              for i, t in enumerate(texts["branch_switch"])]).reshape(-1, n)
                     if "branch_switch" in texts else None)
         return cls(columns, data[:, keep], params, status, switches)
 
@@ -203,10 +204,18 @@ def switch_text(flags) -> str:
     return " ".join(str(i + 1) for i in np.nonzero(flags)[0])
 
 
-def switch_flags(text: str, n: int) -> np.ndarray:
-    """The flags of a ``branch_switch`` cell, shape (n,)."""
+def switch_flags(text: str, n: int, where: str = "branch_switch") -> np.ndarray:
+    """The flags of a ``branch_switch`` cell (mode numbers 1..n, space-separated), shape (n,).
+
+    Raises
+    ------
+    InputError
+        Naming ``where``: a word that is not a mode number.
+    """
     flags = np.zeros(n, dtype=bool)
     for word in str(text).split():
+        if not word.isdigit() or not 1 <= int(word) <= n:
+            raise InputError(where, f"{word!r} is not a mode number 1..{n}")
         flags[int(word) - 1] = True
     return flags
 
@@ -499,17 +508,22 @@ class _Table:
             raise InputError("resume", f"{self.output} has no fingerprint column (it was not written by a sweep's "
                                        "output): cannot tell which model and grid its rows belong to")
         if prints != {self.fingerprint}:
+            other = sorted(prints - {self.fingerprint})[0]
             raise InputError("resume", f"{self.output} holds rows of another model or grid (fingerprint "
-                                       f"{sorted(prints)[0]}, this sweep's {self.fingerprint}): give another "
+                                       f"{other}, this sweep's {self.fingerprint}): give another "
                                        "--output or the same model and grid")
         keep = [i for i, c in enumerate(header) if c not in TEXT_COLUMNS]
         status = texts.get("status", [OK] * len(rows))
         n = self.switches.shape[1]
-        flags = [switch_flags(t, n) for t in texts.get("branch_switch", [""] * len(rows))]
+        cells = texts.get("branch_switch", [""] * len(rows))
+        flags = [switch_flags(t, n, f"{self.output}: row {i + 2}, branch_switch") for i, t in enumerate(cells)]
         index = {tuple(row[keep][:self.n_keys]): (row[keep], st, fl) for row, st, fl in zip(rows, status, flags)}
+        n_modes = self.switches.shape[1]
         for i in range(len(self.data)):
             found = index.get(tuple(self.data[i, :self.n_keys]))
-            if found is not None and found[1] == OK:
+            # a row is taken as done only if it says ok and holds every frequency and damping ratio
+            if (found is not None and found[1] == OK
+                    and np.all(np.isfinite(found[0][self.n_keys:self.n_keys + 2 * n_modes]))):
                 self.data[i], self.status[i], self.switches[i], self.done[i] = found[0], OK, found[2], True
 
     def fill(self, rows, chunk: ChunkResult):

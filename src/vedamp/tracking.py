@@ -1308,6 +1308,8 @@ def track_modes(model, temperatures, lowest: int | None = None,
     segments = [(0, [(*root, i) for i, md in enumerate(first.modes) if not _is_cut(md) for root in _mode_roots(md)])]
     while segments:  # each: (grid point, [(s, vector, real, representative, owner)]) followed to the end
         k0, starts = segments.pop()
+        if not starts:  # every mode is at the branch cut already: nothing to follow
+            continue
         roots = _start(grid, [(*it[:4], k0 * grid.units, (P - 1) * grid.units, it[4]) for it in starts], opt)
         _follow(grid, roots, opt, journal.record)
         journal.note_cuts(grid, roots)

@@ -86,8 +86,9 @@ class Eigenvalue:
 
     @property
     def damping_ratio(self) -> float:
-        """``γ = −Re s / |s|`` (eq. 11), dimensionless; 1 for a negative real root."""
-        return -self.value.real / abs(self.value)
+        """``γ = −Re s / |s|`` (eq. 11), dimensionless; 1 for a negative real root (and for ``s = 0``: a mode that
+        does not move back, the limit of a vanishing real root)."""
+        return -self.value.real / abs(self.value) if self.value != 0 else 1.0
 
     @property
     def shape(self) -> np.ndarray:
