@@ -275,7 +275,7 @@ def _structure(table, base_dir=None) -> Structure:
                 influence = _number_list(value, "structure.influence")
             else:
                 influence = _matrix_value(value, "structure.influence", base_dir)
-                if 1 not in influence.shape:  # a vector: n x 1 or 1 x n (checked before anything is densified)
+                if len(influence.shape) == 2 and 1 not in influence.shape:  # a vector: n, n x 1 or 1 x n
                     raise InputError("structure.influence", f"must be a vector (n x 1 or 1 x n), got a "
                                                             f"{influence.shape[0]} x {influence.shape[1]} matrix")
                 influence = influence.toarray() if hasattr(influence, "toarray") else influence
