@@ -249,9 +249,9 @@ def test_a_thousand_storey_frame_without_lowest_is_one_line(tmp_path):
 
 
 def test_out_of_memory_is_one_line_with_exit_3(tmp_path):
-    """A 100-storey frame's response at 10⁶ frequencies fits the budget but not a 700 MB address space."""
+    """A 100-storey frame's response at 2·10⁵ frequencies fits the budget but not a 700 MB address space."""
     path = tall_frame(tmp_path, 100)
-    status, out, err, _ = capped("frf", path, "--omega", "1:60:1000000", "--format", "csv", "-q", limit=700 * 2**20)
+    status, out, err, _ = capped("frf", path, "--omega", "1:60:200000", "--format", "csv", "-q", limit=700 * 2**20)
     assert status == 3 and err.startswith("vedamp: error: out of memory") and len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
 
@@ -336,3 +336,151 @@ def test_no_runtime_warning_reaches_the_user(capsys, tmp_path):
         assert "Warning" not in err and len(err.strip().splitlines()) <= 1
     status, out, err = run(capsys, "modes", edited(tmp_path, "c.toml"), "--all", "--region=-1e300:0,0:1e300")
     assert_user_error(status, out, err, "--region")
+
+
+# -- cases of the fuzzing run after the first fixes -------------------------------------------------------------
+
+
+def test_a_lock_file_that_is_a_link_is_refused_and_its_target_kept(capsys, example, tmp_path):
+    link = tmp_path / "out.csv.lock"
+    link.symlink_to(example)
+    before = example.read_text()
+    status, out, err = run(capsys, "sweep", example, "-T", "20", "--output", tmp_path / "out.csv", "-q")
+    assert_user_error(status, out, err, "symbolic link")
+    assert example.read_text() == before and link.is_symlink()
+    status, out, err = run(capsys, "sweep", example, "-T", "20", "--output", tmp_path / "x.csv.lock", "-q")
+    assert_user_error(status, out, err, ".lock")
+
+
+@pytest.mark.parametrize("args, name", [
+    (["modes", "{m}", "--all", "-T", "20,30", "--plot", "{d}/sp.png"], "sp_20C.png"),
+    (["modes", "{m}", "--plot", "{d}/..svg"], "..svg.png"),
+])
+def test_every_file_a_figure_goes_to_is_checked(capsys, example, tmp_path, args, name):
+    (tmp_path / name).symlink_to(example)
+    before = example.read_text()
+    status, out, err = run(capsys, *(a.format(m=example, d=tmp_path) for a in args))
+    assert_user_error(status, out, err, "--plot")
+    assert example.read_text() == before
+
+
+@pytest.mark.parametrize("plot", ["", ".", "/"])
+def test_plot_names_that_are_no_files(capsys, example, plot):
+    assert_user_error(*run(capsys, "modes", example, "--plot", plot), "--plot")
+
+
+def matrices_model(tmp_path, stiffness):
+    np.save(tmp_path / "M.npy", np.eye(3) * 1000.0)
+    path = tmp_path / "mm.toml"
+    path.write_text(f'[structure]\ntype = "matrices"\nmass = "M.npy"\nstiffness = "{stiffness}"\n'
+                    '[[dampers]]\nmodel = "V"\nc0 = 100.0\nbetween = [[0, 1]]\n')
+    return path
+
+
+def test_damaged_matrix_files_are_one_line_not_a_crash(tmp_path):
+    import scipy.sparse as sp
+
+    K = sp.csr_matrix(np.array([[2.0, -1, 0], [-1, 2, -1], [0, -1, 1]]) * 1e6)
+    np.savez(tmp_path / "Kbad.npz", format=np.array(b"csr"), shape=np.array([3, 3]), data=K.data,
+             indices=K.indices + 100, indptr=K.indptr)
+    (tmp_path / "Z0.mtx").write_text("%%MatrixMarket matrix array real general\n0 0\n")
+    for name in ("Kbad.npz", "Z0.mtx"):
+        status, out, err, _ = capped("modes", matrices_model(tmp_path, name))
+        assert_user_error(status, out, err, "structure.stiffness")
+
+
+def test_outputs_may_not_be_the_models_matrix_files(capsys, tmp_path):
+    assert run(capsys, "example", "--name", "sandwich_beam_168", "-o", tmp_path)[0] == 0
+    model = tmp_path / "sandwich_beam_168.toml"
+    matrix = tmp_path / "sandwich_beam" / "sandwich_beam_168_Ke.mtx"
+    before = matrix.read_bytes()
+    status, out, err = run(capsys, "sweep", model, "-T", "20", "--lowest", "1", "--output", matrix)
+    assert_user_error(status, out, err, "--output")
+    assert matrix.read_bytes() == before
+
+
+def test_example_does_not_overwrite_an_edited_copy(capsys, tmp_path):
+    assert run(capsys, "example", "-o", tmp_path)[0] == 0
+    assert run(capsys, "example", "-o", tmp_path)[0] == 0  # the same file again: nothing to do
+    (tmp_path / "paper.toml").write_text(example_text() + "# my edit\n")
+    status, out, err = run(capsys, "example", "-o", tmp_path)
+    assert_user_error(status, out, err, "--output")
+    assert (tmp_path / "paper.toml").read_text().endswith("# my edit\n")
+
+
+def test_paper_checks_its_files_before_computing(capsys, tmp_path):
+    os.mkfifo(tmp_path / "placement.svg")
+    t0 = time.perf_counter()
+    status, out, err = run(capsys, "paper", "--output", tmp_path)
+    assert_user_error(status, out, err, "FIFO")
+    assert time.perf_counter() - t0 < 2
+
+
+def test_resuming_under_a_memory_cap(example, tmp_path):
+    target = tmp_path / "r.csv"
+    assert capped("sweep", example, "-T", "0:40:5", "--output", target, "-q", limit=2**31)[0] == 0
+    status, out, err, _ = capped("sweep", example, "-T", "0:40:5", "--output", target, "--resume", "-q",
+                                 limit=2**31)
+    assert (status, err.startswith("wrote 5 rows")) == (0, True)
+
+
+def test_damaged_cells_of_a_file_to_resume(capsys, example, tmp_path):
+    target = tmp_path / "t.csv"
+    assert run(capsys, "sweep", example, "-T", "0:20:3", "--output", target, "-q")[0] == 0
+    lines = target.read_text().splitlines()
+    head, cells = lines[0], lines[1].split(",")
+    cells[-3] = "x"  # branch_switch
+    target.write_text("\n".join([head, ",".join(cells), *lines[2:]]) + "\n")
+    status, out, err = run(capsys, "sweep", example, "-T", "0:20:3", "--output", target, "--resume", "-q")
+    assert_user_error(status, out, err, "branch_switch")
+    cells[-3] = ""
+    cells[1] = ""  # omega_1 missing in a row that says ok: computed again
+    target.write_text("\n".join([head, ",".join(cells), *lines[2:]]) + "\n")
+    status, out, err = run(capsys, "sweep", example, "-T", "0:20:3", "--output", target, "--resume", "-q")
+    assert status == 0 and float(next(csv.DictReader(io.StringIO(target.read_text())))["omega_1"]) > 0
+
+
+def test_a_closed_pipe_is_not_an_error():
+    r = subprocess.run(f"{sys.executable} -m vedamp.cli frf {os.devnull} --omega 0:100:200000 --format csv",
+                       shell=True, capture_output=True, text=True)
+    assert r.returncode == 2  # /dev/null is no model file: the mistake comes first
+    model = tempfile_model()
+    r = subprocess.run(f"set -o pipefail; {sys.executable} -m vedamp.cli frf {model} --omega 0:100:200000 "
+                       "--format csv | head -1", shell=True, capture_output=True, text=True, executable="/bin/bash")
+    assert r.returncode == 0 and r.stdout.startswith("omega,") and r.stderr == ""
+
+
+def tempfile_model():
+    import tempfile
+
+    fd, path = tempfile.mkstemp(suffix=".toml")
+    os.write(fd, example_text().encode())
+    os.close(fd)
+    return path
+
+
+@pytest.mark.parametrize("args, field", [
+    (["modes", "{m}", "-T", "0:40:100000"], "--temperature"),
+    (["frf", "{m}", "--omega", "0:1e300:5"], "--omega"),
+    (["frf", "{m}", "--omega", "1:60:10000000"], "--omega"),
+    (["modes", "{m}", "--method", "exact", "-T", "20"], None),
+])
+def test_caps_on_what_modes_and_frf_compute(capsys, example, args, field):
+    status, out, err = run(capsys, *(a.format(m=example) for a in args))
+    if field is None:
+        assert status == 0
+    else:
+        assert_user_error(status, out, err, field)
+
+
+def test_the_exact_method_refuses_pencils_it_cannot_finish():
+    from vedamp.demo import paper_model
+
+    with pytest.raises(vedamp.InputError, match="pencil of 710 rows"):
+        vedamp.modes(paper_model("KsB", alpha=23 / 24), method="exact")
+
+
+def test_network_numbers_that_round_to_zero(capsys, tmp_path):
+    path = edited(tmp_path, "m.toml", ('model = "KsB"', 'network = "series(spring(1e-999), spring(1))"'),
+                  ("k0 = 4.0e5", ""), ("c0 = 4.0e4", ""), ("alpha = 1.0 ", ""), ("b1 = 3000.0", ""))
+    assert_user_error(*run(capsys, "modes", path), "rounds to 0")

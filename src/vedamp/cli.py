@@ -49,6 +49,18 @@ def _user_message(err: InputError) -> str:
     return _printable(f"{option}: {err.message}" if option is not None else str(err))
 
 
+class _OutputClosed(Exception):
+    """The reader of standard output went away (``vedamp frf … | head``): not an error."""
+
+
+def _out(text, nl: bool = True):
+    """Print a result on standard output."""
+    try:
+        click.echo(text, nl=nl)
+    except BrokenPipeError:  # not an OSError any more, so that click does not turn it into exit status 1
+        raise _OutputClosed from None
+
+
 def _fail(message: str, status: int):
     click.echo(f"vedamp: error: {message}", err=True)
     sys.exit(status)
@@ -102,6 +114,15 @@ def _plausibility(model, quiet: bool, omega1=None):
 
 #: Most temperatures a ``modes`` or ``frf`` figure draws (one panel each).
 MAX_PANELS = 12
+#: Most temperatures ``modes``, ``frf`` and ``demo`` print a table for.
+MAX_TABLES = 10_000
+#: Largest excitation frequency of ``frf`` (rad/s): ω² M must stay inside double precision.
+MAX_OMEGA = 1e100
+
+
+def _cap(option, values, most, why):
+    if values is not None and len(values) > most:
+        raise InputError(option, f"{len(values)} values; at most {most} ({why})")
 
 
 def _plot_targets(path, model_path, output=None, panels: int = 1):
@@ -123,7 +144,7 @@ def _plot_targets(path, model_path, output=None, panels: int = 1):
 def _echo_json(obj):
     from .results import strict_json
 
-    click.echo(strict_json(obj, indent=2))
+    _out(strict_json(obj, indent=2))
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
@@ -170,6 +191,7 @@ def modes(model, temperature, fmt, every, region, lowest, method, plot_path, qui
     if region is not None and not every:
         raise InputError("--region", "needs --all")
     temps = _temperatures(temperature)
+    _cap("--temperature", temps, MAX_TABLES, "modes prints a table for each; sweep is for many temperatures")
     several = every and temps is not None and len(temps) > 1  # --all: one figure per temperature
     plots = [_numbered(plot_path, t) for t in temps] if several and plot_path is not None else [plot_path]
     targets = [_plot_targets(p, model, panels=1 if every else len(temps or [None])) for p in plots]
@@ -190,7 +212,7 @@ def modes(model, temperature, fmt, every, region, lowest, method, plot_path, qui
     if fmt == "json":
         _echo_json(results[0].to_dict() if len(results) == 1 else [r.to_dict() for r in results])
     else:
-        click.echo("\n\n".join(r.table() for r in results))
+        _out("\n\n".join(r.table() for r in results))
     if plot_path is not None:
         from .plotting import plot_mode_shapes, plot_spectrum, save_figure
 
@@ -246,11 +268,20 @@ def frf(model, temperature, omega, fmt, plot_path, quiet):
     start, stop, count = parse_range(omega, "--omega")
     if start < 0 or stop < 0:
         raise InputError("--omega", "frequencies must not be negative")
+    if max(start, stop) > MAX_OMEGA:
+        raise InputError("--omega", f"frequencies beyond {MAX_OMEGA:g} rad/s: omega² M overflows D(i omega)")
     temps = _temperatures(temperature)
+    _cap("--temperature", temps, MAX_TABLES, "frf gives a table for each")
     targets = _plot_targets(plot_path, model, panels=len(temps or [None]))
     m = _load(model)
     _protect_data_files(m, None, plot_path)
     temps = _check_temperatures(temps, m) or [m.temperature]
+    from .files import MEMORY_BUDGET_BYTES, human_bytes
+
+    need = 6 * 16 * count * m.n * len(temps)  # H, |H|, drifts and the table, per temperature
+    if need > MEMORY_BUDGET_BYTES:
+        raise InputError("--omega", f"{count} frequencies x {len(temps)} temperatures x {m.n} DOFs need about "
+                                    f"{human_bytes(need)} (at most {human_bytes(MEMORY_BUDGET_BYTES)}): ask for fewer")
     _plausibility(m, quiet)
     w = np.linspace(start, stop, count)
     results = [frequency_response(m, w, T) for T in temps]
@@ -261,16 +292,16 @@ def frf(model, temperature, omega, fmt, plot_path, quiet):
         columns = (["temperature"] if several else []) + results[0].columns()
         rows = (np.concatenate([[r.temperature], row]) if several else row for r in results for row in r.table_rows())
         for line in csv_lines(columns, rows):
-            sys.stdout.write(line)
+            _out(line, nl=False)
     else:
         n = m.n
         header = (["T [°C]"] if several else []) + ["omega [rad/s]"] + [f"|H_{i}|" for i in range(1, n + 1)] \
             + ["S_m [s^2]"]
-        click.echo("  ".join(f"{h:>12}" for h in header))
+        _out("  ".join(f"{h:>12}" for h in header))
         for r in results:
             for wk, H, sm in zip(r.omega, np.abs(r.displacement), r.sum_of_drifts):
                 lead = [r.temperature] if several else []
-                click.echo("  ".join(f"{v:>12.6g}" for v in [*lead, wk, *H, sm]))
+                _out("  ".join(f"{v:>12.6g}" for v in [*lead, wk, *H, sm]))
     if targets is not None:
         from .plotting import plot_frf, save_figure
 
@@ -290,11 +321,11 @@ def example(name, output):
     if name not in EXAMPLES:
         raise InputError("--name", f"unknown example {name!r}; expected one of {', '.join(EXAMPLES)}")
     if output is not None:
-        click.echo(str(write_example(name, output)))
+        _out(str(write_example(name, output)))
     elif EXAMPLES[name][1]:
         raise InputError("--output", f"example {name} has matrix files: give --output DIR to write them")
     else:
-        click.echo(example_text(name), nl=False)
+        _out(example_text(name), nl=False)
 
 
 @cli.command()
@@ -310,9 +341,10 @@ def demo(temperatures):
     from .demo import paper_model, run_demo
 
     temps = [t for text in temperatures for t in _temperatures(text)]
+    _cap("--temperature", temps, MAX_TABLES, "the demo prints six models at each")
     if temps:
         _check_temperatures(temps, paper_model())
-    click.echo(run_demo(temps or None))
+    _out(run_demo(temps or None))
 
 
 def _vary_axes(vary) -> dict:
@@ -419,9 +451,9 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     if output is not None:
         click.echo(f"wrote {len(result)} rows to {output}", err=True)
     elif fmt == "csv":
-        click.echo(result.to_csv(), nl=False)
+        _out(result.to_csv(), nl=False)
     else:
-        click.echo(result.table())
+        _out(result.table())
     if targets is not None:
         result.plot(plot_path, title=f"vedamp sweep of {os.path.basename(model)} (first two modes; "
                                      f"γ > 1: overdamped pair)")
@@ -449,7 +481,7 @@ def paper(output, workers, quiet):
         if executor is not None:
             executor.shutdown(cancel_futures=True)
     for f in study.files:
-        click.echo(str(f))
+        _out(str(f))
 
 
 def _internal_error(err: BaseException, debug: bool):
@@ -500,7 +532,11 @@ def main(argv=None):
         _fail(_printable(f"solver did not converge: {err}"), EXIT_SOLVER_ERROR)
     except VedampError as err:  # e.g. a missing optional library: the user can act on it
         _fail(_printable(str(err)), EXIT_USER_ERROR)
-    except BrokenPipeError:  # pragma: no cover - e.g. `vedamp frf ... | head`
+    except (BrokenPipeError, _OutputClosed):  # e.g. `vedamp frf ... | head`: the reader has what it wanted
+        try:
+            sys.stdout = open(os.devnull, "w")  # nothing left to flush at exit
+        except OSError:  # pragma: no cover
+            pass
         sys.exit(0)
     except KeyboardInterrupt:
         _fail("interrupted", 130)

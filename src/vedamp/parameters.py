@@ -268,7 +268,8 @@ def with_parameter(model, path: str, value: float):
         try:
             network = make_model(model_name, **{**params, name: value})
         except InputError as err:
-            raise InputError(path, err.message) from None
+            why = err.message if err.field == name else f"with {name} = {value:g}, {err.field} {err.message}"
+            raise InputError(path, why) from None
         items[i] = dataclasses.replace(items[i], network=network)
         return model.with_changes(**{head: tuple(items)})
     if head == "structure":

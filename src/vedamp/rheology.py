@@ -1000,6 +1000,9 @@ class _NetworkParser:
         value = float(m.group(0))
         if not math.isfinite(value):
             raise self.error(f"number {m.group(0)} is out of range", m.start())
+        mantissa = m.group(0).lower().split("e")[0]
+        if value == 0.0 and any(c in "123456789" for c in mantissa):
+            raise self.error(f"number {m.group(0)} is too small: it rounds to 0", m.start())
         return value
 
     def network(self, depth=0):

@@ -305,8 +305,8 @@ def _grid(model, temperatures, vary) -> _Grid:
         raise InputError("vary" if names else "temperature",
                          f"the grid has {rows} points; a sweep computes at most {MAX_ROWS}")
     model.shift_factors(temps)  # every temperature valid for the model before anything runs
-    for path, values in zip(paths, axes):  # and every value, one parameter at a time
-        for value in values:
+    for path, values in zip(paths, axes):  # and each value (a long axis: its ends), one parameter at a time
+        for value in (values if len(values) <= 100 else (values.min(), values.max())):
             changed = with_parameter(model, path, value)
             if path.startswith("materials."):
                 try:
