@@ -271,6 +271,10 @@ def _valid_sparse(value, field, path):
     if not hasattr(value, "tocsr"):
         return value
     try:
+        if hasattr(value, "indptr"):
+            ptr = np.asarray(value.indptr)
+            if len(ptr) and (ptr[0] != 0 or np.any(np.diff(ptr) < 0) or ptr[-1] != len(value.indices)):
+                raise ValueError("the index pointers are not a non-decreasing run from 0 to the entry count")
         if hasattr(value, "check_format"):
             value.check_format(full_check=True)
         if hasattr(value, "indices") and len(value.indices):
