@@ -1,0 +1,201 @@
+"""Time–temperature shift laws with their unknowns: WLF, one free shift per set, Arrhenius.
+
+All give ``log10 a_T`` at each data point; the reduced frequency is ``a_T ω``
+(vedamp's convention, :mod:`vedamp.temperature`: a springpot ``c0`` becomes
+``a_T^α c0``).
+
+- ``wlf``: ``log10 a_T = −C1 (T − T0)/(C2 + T − T0)`` (unknowns C1, C2; every
+  data temperature stays above the asymptote ``T0 − C2``);
+- ``free``: one ``log10 a_T`` per temperature set, the set at the reference
+  temperature fixed at 0;
+- ``arrhenius``: ``log10 a_T = E_a/(R ln 10) (1/T − 1/T0)``, T in kelvin
+  (unknown ``log10 E_a``, E_a in J/mol).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["ShiftLaw", "shift_law", "fit_wlf", "R_GAS", "LAWS"]
+
+#: Molar gas constant, J/(mol K).
+R_GAS = 8.314462618
+_KELVIN = 273.15
+LAWS = ("wlf", "free", "arrhenius")
+#: Largest |log10 a_T| a fit may reach.
+MAX_LOG10_SHIFT = 60.0
+#: Smallest distance (°C) between the coldest data temperature and the WLF asymptote T0 − C2.
+ASYMPTOTE_MARGIN = 1.0
+
+
+class ShiftLaw:
+    """A shift law on the data's temperatures.
+
+    Attributes
+    ----------
+    name : str
+        ``"wlf"``, ``"free"`` or ``"arrhenius"``.
+    names : list of str
+        Names of its unknowns (and physical parameters).
+    reference_temperature : float
+        ``T0``, °C.
+    """
+
+    def __init__(self, name, data, reference_temperature):
+        self.name = name
+        self.data = data
+        self.reference_temperature = float(reference_temperature)
+        t0 = self.reference_temperature
+        if name == "wlf":
+            self.names = ["C1", "C2"]
+            self.c2_low = max(0.0, t0 - float(np.min(data.temperature))) + ASYMPTOTE_MARGIN
+        elif name == "arrhenius":
+            self.names = ["E_a"]
+        else:
+            self.reference_set = int(np.argmin(np.abs(data.set_temperature - t0)))
+            self.free_sets = [k for k in range(data.n_sets) if k != self.reference_set]
+            self.names = [f"log10_aT[{data.set_temperature[k]:.4g} °C]" for k in self.free_sets]
+
+    @property
+    def size(self) -> int:
+        return len(self.names)
+
+    def bounds(self):
+        """Bounds of the unknowns."""
+        if self.name == "wlf":
+            return np.array([1e-3, self.c2_low]), np.array([300.0, 1e4])
+        if self.name == "arrhenius":
+            return np.array([2.0]), np.array([7.0])
+        n = self.size
+        return np.full(n, -MAX_LOG10_SHIFT), np.full(n, MAX_LOG10_SHIFT)
+
+    def start_box(self):
+        """A box of plausible unknowns for the global stage."""
+        if self.name == "wlf":
+            return np.array([2.0, self.c2_low + 20.0]), np.array([40.0, self.c2_low + 400.0])
+        if self.name == "arrhenius":
+            return np.array([4.0]), np.array([6.0])
+        n = self.size
+        return np.full(n, -2.0), np.full(n, 2.0)
+
+    def log10_shift(self, theta, temperature=None, set_index=None):
+        """``log10 a_T`` at each point (or at ``temperature``, °C, for ``wlf`` and ``arrhenius``)."""
+        t = self.data.temperature if temperature is None else np.asarray(temperature, dtype=float)
+        t0 = self.reference_temperature
+        if self.name == "wlf":
+            c1, c2 = theta
+            dt = t - t0
+            return -c1 * dt / (c2 + dt)
+        if self.name == "arrhenius":
+            ea = 10.0 ** theta[0]
+            return ea / (R_GAS * math.log(10.0)) * (1.0 / (t + _KELVIN) - 1.0 / (t0 + _KELVIN))
+        per_set = self.set_shifts(theta)
+        idx = self.data.set_index if set_index is None else set_index
+        return per_set[idx]
+
+    def shift_gradient(self, theta):
+        """``d log10 a_T / d theta`` at each point (n x size)."""
+        t = self.data.temperature
+        if self.name == "wlf":
+            c1, c2 = theta
+            dt = t - self.reference_temperature
+            return np.stack([-dt / (c2 + dt), c1 * dt / (c2 + dt) ** 2], axis=1)
+        if self.name == "arrhenius":
+            return (math.log(10.0) * self.log10_shift(theta))[:, None]
+        G = np.zeros((len(t), self.size))
+        for j, k in enumerate(self.free_sets):
+            G[self.data.set_index == k, j] = 1.0
+        return G
+
+    def set_shifts(self, theta):
+        """``log10 a_T`` of each temperature set."""
+        if self.name != "free":
+            return self.log10_shift(theta, self.data.set_temperature)
+        out = np.zeros(self.data.n_sets)
+        out[self.free_sets] = theta
+        return out
+
+    def physical(self, theta):
+        if self.name == "arrhenius":
+            return np.array([10.0 ** theta[0]])
+        return np.asarray(theta, dtype=float)
+
+    def units(self):
+        if self.name == "wlf":
+            return ["-", "°C"]
+        if self.name == "arrhenius":
+            return ["J/mol"]
+        return ["-"] * self.size
+
+
+def shift_law(name: str, data, reference_temperature=None) -> ShiftLaw:
+    """The shift law ``name`` on ``data``, with ``T0`` defaulting to the set temperature nearest the median.
+
+    With ``free`` shifts the reference is the set nearest ``T0`` (its
+    temperature becomes the reference temperature).
+
+    Raises
+    ------
+    InputError
+        Unknown law; a single temperature set (no shift can be fitted);
+        ``T0`` not finite or at or below absolute zero.
+    """
+    if name not in LAWS:
+        raise InputError("shift", f"unknown shift law {name!r}; expected one of {', '.join(LAWS)}")
+    if data.n_sets < 2:
+        raise InputError("shift", f"{data.source} has one temperature ({data.set_temperature[0]:g} °C) only: "
+                                  f"a shift law needs data at two temperatures or more")
+    if reference_temperature is None:
+        median = float(np.median(data.set_temperature))
+        reference_temperature = float(data.set_temperature[np.argmin(np.abs(data.set_temperature - median))])
+    t0 = reference_temperature
+    if isinstance(t0, bool) or not isinstance(t0, (int, float)) or not math.isfinite(t0):
+        raise InputError("reference_temperature", f"must be a finite temperature in °C, got {t0!r}")
+    if t0 <= -_KELVIN:
+        raise InputError("reference_temperature", f"{t0:g} °C is below absolute zero")
+    if name == "free":
+        k = int(np.argmin(np.abs(data.set_temperature - t0)))
+        t0 = float(data.set_temperature[k])
+    return ShiftLaw(name, data, t0)
+
+
+def fit_wlf(temperature, log10_shift, reference_temperature, weights=None):
+    """The WLF constants that best fit shift factors ``log10 a_T`` at ``temperature`` (°C).
+
+    Least squares on ``log10 a_T`` with ``T0`` fixed; ``C2`` kept above
+    ``T0 − min T`` so that every temperature stays above the asymptote.
+
+    Returns
+    -------
+    (float, float, ndarray, float)
+        C1, C2, their covariance (2 x 2) and the rms error of ``log10 a_T``.
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(temperature, dtype=float)
+    y = np.asarray(log10_shift, dtype=float)
+    dt = t - reference_temperature
+    c2_low = max(0.0, -float(np.min(dt))) + ASYMPTOTE_MARGIN
+
+    def res(p):
+        return -p[0] * dt / (p[1] + dt) - y
+
+    best = None
+    for c2 in (c2_low + 10.0, c2_low + 50.0, c2_low + 150.0, c2_low + 500.0):
+        # C1 by linear least squares for this C2, then both together
+        g = -dt / (c2 + dt)
+        c1 = float(np.dot(g, y) / max(np.dot(g, g), 1e-300))
+        r = least_squares(res, [min(max(c1, 1e-3), 300.0), c2], bounds=([1e-3, c2_low], [300.0, 1e4]),
+                          method="trf", x_scale="jac", xtol=1e-12, ftol=1e-12)
+        if best is None or r.cost < best.cost:
+            best = r
+    n = len(y)
+    dof = max(n - 2, 1)
+    s2 = 2.0 * best.cost / dof
+    cov = s2 * np.linalg.pinv(best.jac.T @ best.jac)
+    rms = math.sqrt(2.0 * best.cost / n)
+    return float(best.x[0]), float(best.x[1]), cov, rms
