@@ -7,9 +7,9 @@ picks among K, FZ and 1–4 branches by BIC.  The :class:`FitResult` prints a
 ``[materials.NAME]`` block and a damper or layer block for a model file.
 """
 
-from .data import TestData, parse_data, read_data
+from .data import ModulusData, parse_data, read_data
 from .fit import fit
 from .result import FitResult
 from .select import SelectionResult, select
 
-__all__ = ["TestData", "read_data", "parse_data", "fit", "FitResult", "select", "SelectionResult"]
+__all__ = ["ModulusData", "read_data", "parse_data", "fit", "FitResult", "select", "SelectionResult"]

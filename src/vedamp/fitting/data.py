@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["TestData", "read_data", "parse_data", "MODULUS_UNITS", "STIFFNESS_UNITS"]
+__all__ = ["ModulusData", "read_data", "parse_data", "MODULUS_UNITS", "STIFFNESS_UNITS"]
 
 #: Units of a modulus (E, G) and their factor to Pa.
 MODULUS_UNITS = {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9}
@@ -51,7 +51,7 @@ SET_GAP = 0.5
 
 
 @dataclass(frozen=True)
-class TestData:
+class ModulusData:
     """Storage and loss moduli measured at several frequencies and temperatures (SI units).
 
     Attributes
@@ -92,7 +92,7 @@ class TestData:
         """Number of temperature sets."""
         return len(self.set_temperature)
 
-    def as_stiffness(self, area: float, thickness: float) -> "TestData":
+    def as_stiffness(self, area: float, thickness: float) -> "ModulusData":
         """The data of a pad of the material: ``k = G A / h`` (shear) or ``E A / h`` (tension), N/m.
 
         Parameters
@@ -112,7 +112,7 @@ class TestData:
         return replace(self, storage=self.storage * f, loss=self.loss * f, kind="K", unit="N/m")
 
 
-def read_data(path) -> TestData:
+def read_data(path) -> ModulusData:
     """Read a test-data CSV file (see the module notes for its layout).
 
     Parameters
@@ -134,7 +134,7 @@ def _unit(text: str) -> str:
     return text.strip()
 
 
-def parse_data(text: str, source: str = "data") -> TestData:
+def parse_data(text: str, source: str = "data") -> ModulusData:
     """Parse the text of a test-data CSV file; see :func:`read_data`."""
     text = text.lstrip("\ufeff")
     try:
@@ -244,7 +244,7 @@ def parse_data(text: str, source: str = "data") -> TestData:
         set_index[order] = starts
     n_sets = int(set_index.max()) + 1
     set_temperature = np.array([temperature[set_index == k].mean() for k in range(n_sets)])
-    return TestData(omega, storage, loss, temperature, set_index, set_temperature, kind,
+    return ModulusData(omega, storage, loss, temperature, set_index, set_temperature, kind,
                     "Pa" if kind in "EG" else "N/m", source)
 
 

@@ -152,7 +152,7 @@ def fit(data, *, model=None, branches=None, network=None, shift="wlf", reference
 
     Parameters
     ----------
-    data : TestData
+    data : ModulusData
         From :func:`vedamp.fitting.read_data` (SI units).
     model : {"V", "K", "FZ"}, optional
         A named model ...

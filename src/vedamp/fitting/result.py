@@ -22,7 +22,7 @@ class FitResult(Result):
 
     Attributes
     ----------
-    data : TestData
+    data : ModulusData
         The data fitted (SI units).
     family, law
         The model family (:mod:`vedamp.fitting.models`) and shift law (:mod:`vedamp.fitting.shift`).

@@ -73,7 +73,7 @@ def select(data, *, shift="wlf", reference_temperature=None, seed=0, candidates=
 
     Parameters
     ----------
-    data : TestData
+    data : ModulusData
     shift, reference_temperature, seed
         As for :func:`~vedamp.fitting.fit`, the same for every candidate.
     candidates : sequence of (str, dict)
