@@ -134,13 +134,13 @@ def _global(problem, rng, samples, starts, extra=()):
     return pts[np.argsort(costs)[:starts]]
 
 
-def _best_local(problem, points, polish=2):
+def _best_local(problem, points, polish=1):
     """Short local fits from every point, then the best ``polish`` of them run to convergence."""
-    scouts = [problem.local(p, max_nfev=20 * (problem.size + 1), tol=1e-6) for p in points]
+    scouts = [problem.local(p, max_nfev=10 * (problem.size + 1), tol=1e-6) for p in points]
     scouts.sort(key=lambda r: r.cost)
     best = None
     for s in scouts[:polish]:
-        r = problem.local(s.x)
+        r = problem.local(s.x, max_nfev=50 * (problem.size + 1), tol=1e-9)
         if best is None or r.cost < best.cost:
             best = r
     return best
