@@ -162,3 +162,17 @@ def test_toml_block_round_trips_into_a_model(tmp_path):
         assert b == pytest.approx(r.modulus(w, T), rel=1e-5)
     res = vedamp.modes_at(m, [20.0])[0]
     assert len(res.modes) == 2 and all(md.damping_ratio > 0 for md in res.modes)
+
+
+def test_one_temperature_without_a_shift_law():
+    truth = dict(k0=4.0e5, c0=4.0e4, alpha=0.6)
+    data = synthetic(K(**truth), WLF(6.71, 135.0, 20.0), temps=np.array([20.0]), kind="K", seed=4)
+    r = fit(data, model="K", shift="none")
+    _within(r, truth)
+    assert r.n_parameters == 3 and r.to_dict()["wlf"] is None
+    block = r.to_toml("x")
+    assert "[materials" not in block and "material =" not in block and 'model = "K"' in block
+    from vedamp.modelfile import loads
+
+    m = loads("[structure]\ntype = \"shear_frame\"\nmasses = [5000.0]\nstiffnesses = [2.6e6]\n\n" + block)
+    assert m.dampers[0].network.complex_modulus(3.0) == pytest.approx(r.modulus(np.array([3.0]))[0], rel=1e-5)

@@ -37,9 +37,9 @@ def _material_name(path: str) -> str:
                    "model is given).")
 @click.option("--reference-temperature", "t0", type=float, default=None, metavar="T0",
               help="Reference temperature in °C (default: the set temperature nearest the median).")
-@click.option("--shift", type=click.Choice(["wlf", "free", "arrhenius"]), default="wlf", show_default=True,
+@click.option("--shift", type=click.Choice(["wlf", "free", "arrhenius", "none"]), default="wlf", show_default=True,
               help="Shift law fitted jointly with the model; free: one log10 a_T per temperature set (the WLF "
-                   "fitted to them is reported beside).")
+                   "fitted to them is reported beside); none: data at one temperature (no material block).")
 @click.option("--area", type=float, default=None, metavar="A",
               help="Pad area in m²: with --thickness, fit the stiffness k = G A / h (E A / h for tensile data).")
 @click.option("--thickness", type=float, default=None, metavar="H", help="Pad thickness in m (with --area).")

@@ -161,8 +161,8 @@ def fit(data, *, model=None, branches=None, network=None, shift="wlf", reference
     network : str, optional
         ... or a network text whose element parameters are all fitted (its
         numbers are the first guess).  Exactly one of the three.
-    shift : {"wlf", "free", "arrhenius"}
-        Shift law fitted jointly with the model.
+    shift : {"wlf", "free", "arrhenius", "none"}
+        Shift law fitted jointly with the model (``none``: no shift, for data at one temperature).
     reference_temperature : float, optional
         ``T0``, °C; the set temperature nearest the median by default (with
         ``free`` the set nearest ``T0`` is the reference).
@@ -256,6 +256,8 @@ def _result(problem, theta, active, FitResult):
         wlf = {"C1": float(p[fam.size]), "C2": float(p[fam.size + 1]), "reference_temperature": t0,
                "source": "fitted jointly with the model"}
         wlf_sigma = {"C1": float(sigma[fam.size]), "C2": float(sigma[fam.size + 1])}
+    elif law.name == "none":
+        wlf, wlf_sigma = None, {}
     else:
         c1, c2, wcov, wrms = fit_wlf(data.set_temperature, set_shifts, t0)
         wlf = {"C1": c1, "C2": c2, "reference_temperature": t0,

@@ -80,8 +80,8 @@ class Family:
 
     def bounds(self, data):
         """Lower and upper bounds of the unknowns (arrays)."""
-        lo = np.array([-150.0 if s else ALPHA_LOW for s in self.log_scaled])
-        hi = np.array([150.0 if s else 1.0 for s in self.log_scaled])
+        lo = np.array([-140.0 if s else ALPHA_LOW for s in self.log_scaled])  # 1e-140: inside the model file's 1e-150
+        hi = np.array([140.0 if s else 1.0 for s in self.log_scaled])
         return lo, hi
 
     def start_box(self, data):

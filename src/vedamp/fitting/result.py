@@ -125,9 +125,10 @@ class FitResult(Result):
         return {
             "model": self.model,
             "parameters": params,
-            "wlf": {"C1": self.wlf["C1"], "C2": self.wlf["C2"],
-                    "reference_temperature": self.wlf["reference_temperature"], "source": self.wlf["source"],
-                    **({"rms_log10_aT": self.wlf["rms_log10_aT"]} if "rms_log10_aT" in self.wlf else {})},
+            "wlf": None if self.wlf is None else {
+                "C1": self.wlf["C1"], "C2": self.wlf["C2"], "reference_temperature": self.wlf["reference_temperature"],
+                "source": self.wlf["source"],
+                **({"rms_log10_aT": self.wlf["rms_log10_aT"]} if "rms_log10_aT" in self.wlf else {})},
             "rms_log10": dict(self.rms),
             "n_parameters": self.n_parameters,
             "uncertainty": unc,
@@ -147,7 +148,7 @@ class FitResult(Result):
     def table_rows(self):
         units = list(self.family.units(self.data.unit)) + list(self.law.units())
         rows = [[n, float(v), float(s), u] for n, v, s, u in zip(self.names, self.values, self.sigma, units)]
-        if self.law.name != "wlf":
+        if self.law.name in ("free", "arrhenius"):
             rows += [["C1 (WLF of the shifts)", self.wlf["C1"], self.wlf_sigma["C1"], "-"],
                      ["C2 (WLF of the shifts)", self.wlf["C2"], self.wlf_sigma["C2"], "°C"]]
         return rows
@@ -171,7 +172,7 @@ class FitResult(Result):
         for n, v, s, u in rows:
             flag = "  (at a bound)" if n in self.at_bounds else ""
             lines.append(f"{n:<{w}}  {v:>13.6g}  {s:>13.3g}  {u}{flag}")
-        if self.law.name != "wlf":
+        if self.law.name in ("free", "arrhenius"):
             lines.append(f"(WLF {self.wlf['source']}: rms {self.wlf['rms_log10_aT']:.3g} in log10 a_T)")
         if isinstance(self.family, (Branches, NetworkFamily)) and not self.family.name == "FZ":
             text = self.family.network_text(self._model_dict(self.values))
@@ -194,19 +195,22 @@ class FitResult(Result):
         values = self._model_dict(self.values)
         lines = [f"# vedamp fit of {self.data.source}: model {self.model}, {self.law.name} shift, "
                  f"rms log10 {self.rms['total']:.4f} (storage {self.rms['storage']:.4f}, loss {self.rms['loss']:.4f})"]
-        if self.law.name != "wlf":
+        if self.law.name in ("free", "arrhenius"):
             lines.append(f"# WLF {self.wlf['source']} (rms {self.wlf['rms_log10_aT']:.3g} in log10 a_T)")
-        lines += [f"[materials.{name}]", f"reference_temperature = {float_text(self.wlf['reference_temperature'])}",
-                  f"wlf = {{ C1 = {float_text(self.wlf['C1'])}, C2 = {float_text(self.wlf['C2'])} }}", ""]
+        if self.wlf is not None:
+            lines += [f"[materials.{name}]",
+                      f"reference_temperature = {float_text(self.wlf['reference_temperature'])}",
+                      f"wlf = {{ C1 = {float_text(self.wlf['C1'])}, C2 = {float_text(self.wlf['C2'])} }}", ""]
+        else:
+            lines += [f"# no shift law: the values hold at {self.law.reference_temperature:g} °C (no material)", ""]
+        material = [f'material = "{name}"'] if self.wlf is not None else []
         if self.data.unit == "N/m":
-            lines += ["[[dampers]]"] + self.family.toml_lines(values) + [
-                f'material = "{name}"',
+            lines += ["[[dampers]]"] + self.family.toml_lines(values) + material + [
                 "storeys = [1]                              # edit: where the dampers go (or between = [[i, j]])"]
         else:
             lines += [f"# moduli in Pa: a layer whose matrix is the stiffness pattern per unit modulus "
                       f"(or fit with --area A --thickness H for a damper pad)", "[[layers]]"] \
-                + self.family.toml_lines(values) + [
-                f'material = "{name}"',
+                + self.family.toml_lines(values) + material + [
                 'matrix = "layer_matrix.mtx"                # edit: the matrix B(s) multiplies']
         return "\n".join(lines) + "\n"
 
@@ -247,17 +251,20 @@ class FitResult(Result):
         ax = axes[1, 0]
         ts = d.set_temperature
         tt = np.linspace(ts.min(), ts.max(), 200)
-        t0 = self.wlf["reference_temperature"]
+        t0 = self.law.reference_temperature
         dt = tt - t0
-        ax.plot(tt, -self.wlf["C1"] * dt / (self.wlf["C2"] + dt), "k-",
-                label=f"WLF C1 = {self.wlf['C1']:.4g}, C2 = {self.wlf['C2']:.4g} °C")
+        if self.wlf is not None:
+            ax.plot(tt, -self.wlf["C1"] * dt / (self.wlf["C2"] + dt), "k-",
+                    label=f"WLF C1 = {self.wlf['C1']:.4g}, C2 = {self.wlf['C2']:.4g} °C")
+        else:
+            ax.plot(ts, self.set_shifts, "o", color="0.5", label="no shift law (a_T = 1)")
         if self.law.name == "free":
             ax.plot(ts, self.set_shifts, "o", color="tab:red", label="free shift per set (fitted)")
         elif self.law.name == "arrhenius":
             ax.plot(tt, self.law.log10_shift(self.theta[self.family.size:], tt), "--", color="tab:green",
                     label=f"Arrhenius E_a = {self.values[self.family.size] / 1e3:.4g} kJ/mol (fitted)")
             ax.plot(ts, self.set_shifts, "o", color="tab:green", ms=4)
-        else:
+        elif self.law.name == "wlf":
             ax.plot(ts, self.set_shifts, "o", color="tab:blue", ms=4, label="WLF at the set temperatures")
         ax.axvline(t0, color="0.6", lw=0.8, ls=":")
         ax.set_xlabel("temperature [°C]")

@@ -9,7 +9,8 @@ All give ``log10 a_T`` at each data point; the reduced frequency is ``a_T ω``
 - ``free``: one ``log10 a_T`` per temperature set, the set at the reference
   temperature fixed at 0;
 - ``arrhenius``: ``log10 a_T = E_a/(R ln 10) (1/T − 1/T0)``, T in kelvin
-  (unknown ``log10 E_a``, E_a in J/mol).
+  (unknown ``log10 E_a``, E_a in J/mol);
+- ``none``: no shift (``a_T = 1``): data at one temperature, fitted as they are.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ __all__ = ["ShiftLaw", "shift_law", "fit_wlf", "R_GAS", "LAWS"]
 #: Molar gas constant, J/(mol K).
 R_GAS = 8.314462618
 _KELVIN = 273.15
-LAWS = ("wlf", "free", "arrhenius")
+LAWS = ("wlf", "free", "arrhenius", "none")
 #: Largest |log10 a_T| a fit may reach.
 MAX_LOG10_SHIFT = 60.0
 #: Smallest distance (°C) between the coldest data temperature and the WLF asymptote T0 − C2.
@@ -55,6 +56,8 @@ class ShiftLaw:
             self.c2_low = max(0.0, t0 - float(np.min(data.temperature))) + ASYMPTOTE_MARGIN
         elif name == "arrhenius":
             self.names = ["E_a"]
+        elif name == "none":
+            self.names = []
         else:
             self.reference_set = int(np.argmin(np.abs(data.set_temperature - t0)))
             self.free_sets = [k for k in range(data.n_sets) if k != self.reference_set]
@@ -70,6 +73,8 @@ class ShiftLaw:
             return np.array([1e-3, self.c2_low]), np.array([300.0, 1e4])
         if self.name == "arrhenius":
             return np.array([2.0]), np.array([7.0])
+        if self.name == "none":
+            return np.zeros(0), np.zeros(0)
         n = self.size
         return np.full(n, -MAX_LOG10_SHIFT), np.full(n, MAX_LOG10_SHIFT)
 
@@ -79,6 +84,8 @@ class ShiftLaw:
             return np.array([2.0, self.c2_low + 20.0]), np.array([40.0, self.c2_low + 400.0])
         if self.name == "arrhenius":
             return np.array([4.0]), np.array([6.0])
+        if self.name == "none":
+            return np.zeros(0), np.zeros(0)
         n = self.size
         return np.full(n, -2.0), np.full(n, 2.0)
 
@@ -93,6 +100,8 @@ class ShiftLaw:
         if self.name == "arrhenius":
             ea = 10.0 ** theta[0]
             return ea / (R_GAS * math.log(10.0)) * (1.0 / (t + _KELVIN) - 1.0 / (t0 + _KELVIN))
+        if self.name == "none":
+            return np.zeros(np.shape(t))
         per_set = self.set_shifts(theta)
         idx = self.data.set_index if set_index is None else set_index
         return per_set[idx]
@@ -106,6 +115,8 @@ class ShiftLaw:
             return np.stack([-dt / (c2 + dt), c1 * dt / (c2 + dt) ** 2], axis=1)
         if self.name == "arrhenius":
             return (math.log(10.0) * self.log10_shift(theta))[:, None]
+        if self.name == "none":
+            return np.zeros((len(t), 0))
         G = np.zeros((len(t), self.size))
         for j, k in enumerate(self.free_sets):
             G[self.data.set_index == k, j] = 1.0
@@ -129,7 +140,7 @@ class ShiftLaw:
             return ["-", "°C"]
         if self.name == "arrhenius":
             return ["J/mol"]
-        return ["-"] * self.size
+        return ["-"] * self.size  # free shifts (none: no entries)
 
 
 def shift_law(name: str, data, reference_temperature=None) -> ShiftLaw:
@@ -141,14 +152,17 @@ def shift_law(name: str, data, reference_temperature=None) -> ShiftLaw:
     Raises
     ------
     InputError
-        Unknown law; a single temperature set (no shift can be fitted);
+        Unknown law; a single temperature set (no shift can be fitted; ``none`` takes one);
         ``T0`` not finite or at or below absolute zero.
     """
     if name not in LAWS:
         raise InputError("shift", f"unknown shift law {name!r}; expected one of {', '.join(LAWS)}")
-    if data.n_sets < 2:
+    if data.n_sets < 2 and name != "none":
         raise InputError("shift", f"{data.source} has one temperature ({data.set_temperature[0]:g} °C) only: "
-                                  f"a shift law needs data at two temperatures or more")
+                                  f"a shift law needs data at two temperatures or more (--shift none fits "
+                                  f"data at one temperature)")
+    if name == "none" and reference_temperature is None:
+        reference_temperature = float(np.mean(data.temperature))
     if reference_temperature is None:
         median = float(np.median(data.set_temperature))
         reference_temperature = float(data.set_temperature[np.argmin(np.abs(data.set_temperature - median))])
