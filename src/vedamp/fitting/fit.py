@@ -15,7 +15,8 @@ local fit of one free ``log10 a_T`` per temperature set.
 
 Uncertainties: the covariance of the transformed unknowns is
 ``s² (JᵀJ)⁻¹`` with ``s² = RSS/(N − k)`` and ``J`` the Jacobian of the residuals
-at the optimum (central differences); it is mapped to the physical
+at the optimum (analytic, or central differences for networks), unknowns that ended on a bound
+held fixed there (their uncertainty is NaN, ``null`` in JSON); it is mapped to the physical
 parameters by the derivative of the transform (the delta method).  Pairs of
 parameters whose correlation exceeds :data:`CORRELATION_FLAG` in magnitude are
 flagged (C1 and C2 of a WLF law usually are).
@@ -226,7 +227,11 @@ def _result(problem, theta, active, FitResult):
     rss = float(r @ r)
     J = problem.jacobian(theta)
     s2 = rss / (n_res - k)
-    cov_t = s2 * np.linalg.pinv(J.T @ J, rcond=1e-13)
+    # unknowns that ended on a bound are held there: the covariance is that of the others
+    bound = np.zeros(k, dtype=bool) if active is None else np.asarray(active) != 0
+    free = ~bound
+    cov_t = np.zeros((k, k))
+    cov_t[np.ix_(free, free)] = s2 * np.linalg.pinv(J[:, free].T @ J[:, free], rcond=1e-13)
     # delta method: derivative of the physical parameters with respect to the unknowns
     p = problem.physical(theta)
     G = np.empty((len(p), k))
@@ -238,6 +243,9 @@ def _result(problem, theta, active, FitResult):
         G[:, j] = (problem.physical(up) - problem.physical(dn)) / (2 * h)
     cov = G @ cov_t @ G.T
     sigma = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    if bound.any():
+        # a physical parameter made only of bound unknowns has no uncertainty (NaN: null in JSON)
+        sigma[np.all(G[:, free] == 0.0, axis=1) & np.any(G[:, bound] != 0.0, axis=1)] = np.nan
     names = list(fam.names) + list(law.names)
     with np.errstate(all="ignore"):
         corr = cov / np.outer(sigma, sigma)
@@ -246,7 +254,7 @@ def _result(problem, theta, active, FitResult):
         for j in range(i + 1, len(p)):
             if np.isfinite(corr[i, j]) and abs(corr[i, j]) > CORRELATION_FLAG:
                 flagged.append((names[i], names[j], float(corr[i, j])))
-    at_bounds = [names[i] for i in np.flatnonzero(np.asarray(active) != 0)] if active is not None else []
+    at_bounds = [names[i] for i in np.flatnonzero(bound)]
     n = len(data)
     rms = {"storage": math.sqrt(float(r[:n] @ r[:n]) / n), "loss": math.sqrt(float(r[n:] @ r[n:]) / n),
            "total": math.sqrt(rss / n_res)}

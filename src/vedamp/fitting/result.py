@@ -171,7 +171,8 @@ class FitResult(Result):
         lines.append(f"{'parameter':<{w}}  {'value':>13}  {'± uncertainty':>13}  unit")
         for n, v, s, u in rows:
             flag = "  (at a bound)" if n in self.at_bounds else ""
-            lines.append(f"{n:<{w}}  {v:>13.6g}  {s:>13.3g}  {u}{flag}")
+            unc = "—" if s != s else f"{s:.3g}"
+            lines.append(f"{n:<{w}}  {v:>13.6g}  {unc:>13}  {u}{flag}")
         if self.law.name in ("free", "arrhenius"):
             lines.append(f"(WLF {self.wlf['source']}: rms {self.wlf['rms_log10_aT']:.3g} in log10 a_T)")
         if isinstance(self.family, (Branches, NetworkFamily)) and not self.family.name == "FZ":
