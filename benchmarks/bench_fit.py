@@ -11,12 +11,13 @@ Run:  python benchmarks/bench_fit.py [--data FILE] [--repeats 3]
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import json
 import subprocess
 import sys
 import time
 
-DEFAULT = "/work/shared/data/dma/freq_user_raw.csv"
+DEFAULT = str(Path(__file__).resolve().parents[1] / "tests" / "data" / "dma" / "freq_user_raw.csv")
 VEDAMP = [sys.executable, "-c", "from vedamp.cli import main; main()"]
 
 

@@ -18,7 +18,7 @@ from vedamp.fitting import read_data
 from vedamp.rheology import K
 from vedamp.temperature import WLF
 
-DMA = Path(os.environ.get("VEDAMP_DMA", "/work/shared/data/dma/freq_user_raw.csv"))
+DMA = Path(os.environ.get("VEDAMP_DMA", Path(__file__).parent / "data" / "dma" / "freq_user_raw.csv"))
 needs_dma = pytest.mark.skipif(not DMA.is_file(), reason="the pyvisco DMA set is not on this machine")
 
 

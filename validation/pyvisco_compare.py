@@ -18,13 +18,14 @@ Run:  python validation/pyvisco_compare.py [--data FILE] [--reference-temperatur
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import math
 import time
 import warnings
 
 import numpy as np
 
-DEFAULT = "/work/shared/data/dma/freq_user_raw.csv"
+DEFAULT = str(Path(__file__).resolve().parents[1] / "tests" / "data" / "dma" / "freq_user_raw.csv")
 
 
 def rms(model_stor, model_loss, stor, loss):
