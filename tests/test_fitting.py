@@ -115,6 +115,11 @@ def test_branches_recover_a_two_branch_material_and_bic_picks_it():
     b2 = next(f for f in sel.fits if f.model == "B2")
     assert b2.rms["total"] < 0.006
     assert next(f for f in sel.fits if f.model == "K").bic > b2.bic
+    for f in sel.fits:  # the documented criterion, from the residuals of each fit
+        n = len(f.residuals)
+        assert f.bic == pytest.approx(n * math.log(np.sum(f.residuals ** 2) / n) + f.n_parameters * math.log(n))
+    assert sel.chosen.bic == min(f.bic for f in sel.fits)
+    assert [f.n_parameters for f in sel.fits] == [5, 6, 6, 9, 12, 15]
     # branch 2 (tau = (c/E)^(1/alpha)) comes out within its uncertainty
     taus = sorted([(1e6 / 1e8) ** (1 / 0.7), (1e5 / 1e9) ** (1 / 0.4)])
     for k, tau in enumerate(taus, start=1):
