@@ -103,9 +103,9 @@ def main():
         note = f"C1 {r.wlf['C1']:.4g}, C2 {r.wlf['C2']:.4g}" if r.law.name == "wlf" else ""
         rows.append((label, r.n_parameters, r.rms["storage"], r.rms["loss"], r.rms["total"], dt, note))
     print(f"data: {a.data}, {len(d)} points at {d.n_sets} temperatures, T0 = {a.reference_temperature:g} °C")
-    print(f"rms of log10(model/data) in decades, recomputed at every data point\n")
-    print(f"| fit | unknowns | storage | loss | total | seconds | shift law |")
-    print(f"|---|---|---|---|---|---|---|")
+    print("rms of log10(model/data) in decades, recomputed at every data point\n")
+    print("| fit | unknowns | storage | loss | total | seconds | shift law |")
+    print("|---|---|---|---|---|---|---|")
     for label, k, s, l, tot, dt, note in rows:
         print(f"| {label} | {k} | {s:.3f} | {l:.3f} | {tot:.3f} | {dt:.1f} | {note} |")
 

@@ -278,8 +278,8 @@ class Branches(Family):
         return f"parallel(spring({float_text(values['E_inf'])}), {', '.join(arms)})"
 
     def toml_lines(self, values):
-        lines = [f"# E_inf + sum of E_k (s tau_k)^alpha_k / (1 + (s tau_k)^alpha_k): each branch a spring E_k in "
-                 f"series with a springpot E_k tau_k^alpha_k"]
+        lines = ["# E_inf + sum of E_k (s tau_k)^alpha_k / (1 + (s tau_k)^alpha_k): each branch a spring E_k in "
+                 "series with a springpot E_k tau_k^alpha_k"]
         return lines + [f'network = "{self.network_text(values)}"']
 
 
@@ -320,22 +320,22 @@ class NetworkFamily(Family):
     name = "network"
 
     def __init__(self, text: str, field: str = "network"):
-        from ..rheology import Inerter, Network, Parallel, Series, Spring, Springpot, parse_network
+        from ..rheology import Inerter, Parallel, Series, Spring, Springpot, parse_network
 
         self._classes = (Spring, Springpot, Inerter, Parallel, Series)
         self.text = text
         net = parse_network(text, field)
+        # the element names in text order (a dashpot is parsed as a springpot of order 1: the text tells them apart)
         kinds = [m.group(1).lower() for m in _ELEMENT_RE.finditer(text)]
-        self.elements = []  # (kind, element): kinds in text order
+        self.elements = []
         self.names, self.log_scaled, start = [], [], []
         leaves = list(_leaves(net))
         if len(kinds) != len(leaves):  # pragma: no cover - the grammar makes them match
             raise InputError(field, "could not match the elements of the text")
         for i, (kind, leaf) in enumerate(zip(kinds, leaves), start=1):
-            params = {"spring": [("k", leaf.k if isinstance(leaf, Spring) else 0.0)],
-                      "dashpot": [("c", getattr(leaf, "c", 0.0))],
-                      "springpot": [("c", getattr(leaf, "c", 0.0)), ("alpha", getattr(leaf, "alpha", 1.0))],
-                      "inerter": [("b", getattr(leaf, "b", 0.0))]}[kind]
+            params = {"spring": lambda: [("k", leaf.k)], "dashpot": lambda: [("c", leaf.c)],
+                      "springpot": lambda: [("c", leaf.c), ("alpha", leaf.alpha)],
+                      "inerter": lambda: [("b", leaf.b)]}[kind]()
             for p, v in params:
                 if p != "alpha" and not v > 0:
                     raise InputError(field, f"{kind} {i}: its {p} is the starting value of a fitted parameter and "
@@ -348,7 +348,6 @@ class NetworkFamily(Family):
             raise InputError(field, "has no parameters to fit")
         self.start = np.array(start)
         self._tree = net
-        self._Network = Network
 
     def start_box(self, data):
         lo = np.where(self.log_scaled, self.start - 2.0, 0.1)
@@ -386,10 +385,9 @@ class NetworkFamily(Family):
         return {"network": self.network_text(values), **values}
 
     def network_text(self, values):
+        """The network text with the fitted numbers written in place of the given ones."""
         nums = iter(values[n] for n in self.names)
-        parts, pos = [], 0
-        # rewrite the numbers in place, element by element, in text order
-        out = []
+        pos, out = 0, []
         for m in _ELEMENT_RE.finditer(self.text):
             out.append(self.text[pos:m.start()])
             kind = m.group(1).lower()
@@ -401,7 +399,6 @@ class NetworkFamily(Family):
                 out.append(f"{kind}({float_text(next(nums))})")
             pos = end + 1
         out.append(self.text[pos:])
-        del parts
         return " ".join("".join(out).split())
 
     def units(self, unit):

@@ -209,8 +209,8 @@ class FitResult(Result):
             lines += ["[[dampers]]"] + self.family.toml_lines(values) + material + [
                 "storeys = [1]                              # edit: where the dampers go (or between = [[i, j]])"]
         else:
-            lines += [f"# moduli in Pa: a layer whose matrix is the stiffness pattern per unit modulus "
-                      f"(or fit with --area A --thickness H for a damper pad)", "[[layers]]"] \
+            lines += ["# moduli in Pa: a layer whose matrix is the stiffness pattern per unit modulus "
+                      "(or fit with --area A --thickness H for a damper pad)", "[[layers]]"] \
                 + self.family.toml_lines(values) + material + [
                 'matrix = "layer_matrix.mtx"                # edit: the matrix B(s) multiplies']
         return "\n".join(lines) + "\n"
