@@ -96,7 +96,8 @@ def main():
     for kw, label in ((dict(branches=2), "vedamp --branches 2, WLF jointly"),
                       (dict(branches=2, shift="free"), "vedamp --branches 2 --shift free"),
                       (dict(branches=3), "vedamp --branches 3, WLF jointly"),
-                      (dict(branches=4), "vedamp --branches 4, WLF jointly")):
+                      (dict(branches=4), "vedamp --branches 4, WLF jointly"),
+                      (dict(branches=4, shift="free"), "vedamp --branches 4 --shift free")):
         t = time.perf_counter()
         r = fit(d, reference_temperature=a.reference_temperature, **kw)
         dt = time.perf_counter() - t
