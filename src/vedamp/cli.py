@@ -544,6 +544,12 @@ def main(argv=None):
         _internal_error(err, debug)
 
 
-if __name__ == "__main__":  # pragma: no cover
-    main()
+# Commands in modules of their own register themselves on import (their modules import this one).
 from . import cli_fit  # noqa: E402,F401  (registers command)
+
+if __name__ == "__main__":  # pragma: no cover
+    # ``python -m vedamp.cli`` runs this file as __main__, a second copy of the module on which the
+    # commands above did not register: run the package's own module instead.
+    from vedamp.cli import main as _main
+
+    _main()
