@@ -55,7 +55,7 @@ def svg_of(fig) -> str:
 
     buf = io.StringIO()
     with matplotlib.rc_context(RC):
-        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+        fig.savefig(buf, format="svg", metadata={"Date": None})
     pyplot().close(fig)
     return buf.getvalue()
 
@@ -257,8 +257,11 @@ def history_envelope_figure(data):
     a_a.set_xlabel("peak absolute acceleration [m/s²]")
     a_d.set_title("Drift envelope")
     a_a.set_title("Absolute acceleration envelope")
+    from matplotlib.ticker import MaxNLocator
+
     for ax in (a_d, a_a):
         ax.set_xlim(left=0)
+        ax.xaxis.set_major_locator(MaxNLocator(5))
         ax.yaxis.get_major_locator().set_params(integer=True)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small")
@@ -279,8 +282,8 @@ def design_figure(data):
     a_o.axhline(d["objective"], color="C2", ls="--", lw=1.0, label=f"optimum, aggregate = {d['objective']:.4g}")
     a_o.axhline(d["initial"]["objective"], color="C0", ls="--", lw=1.0,
                 label=f"initial, aggregate = {d['initial']['objective']:.4g}")
-    name = d.get("objective_name") or "objective"
-    a_o.set_ylabel(f"{name} [its unit]" if name == "objective" else name)
+    name = d.get("objective_name") if isinstance(d.get("objective_name"), str) else None
+    a_o.set_ylabel(name or "objective (as in the design file)")
     a_o.set_title("Design objective against temperature")
     for label, sw, colour in (("initial design", d["initial_sweep"], "C0"), ("optimum", d["sweep"], "C2")):
         T = sw.column("temperature")

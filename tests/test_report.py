@@ -1,0 +1,514 @@
+"""``vedamp report``: the page has every section, its numbers are right, it is self-contained, and it renders.
+
+The numbers on the page are checked against methods other than the one that
+made them: the modal table against the exact state-space method, the FRF
+peaks against a closed form of D(iω) for the KsB damper written out here.
+The browser test renders the page in headless Chromium; it is skipped when
+Chromium is missing, except in CI (``CI`` or ``VEDAMP_REQUIRE_BROWSER=1``,
+which ``.ci/run`` sets), where a missing Chromium is a failure.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vedamp.cli import main
+
+CHROMIUM = os.environ.get("VEDAMP_CHROMIUM", "/usr/bin/chromium")
+SECTIONS = ["Model", "Modal properties", "Against temperature", "Drift frequency response", "Mode shapes"]
+
+
+class Page(HTMLParser):
+    """The parts of the report the tests look at: headings, tables (rows of cell texts), tags with src/href."""
+
+    def __init__(self, text):
+        super().__init__(convert_charrefs=True)
+        self.headings, self.tables, self.links, self.tags = [], {}, [], []
+        self._heading = None
+        self._table = None
+        self._section = None
+        self._row = None
+        self._cell = None
+        self.anchors = []
+        self.feed(text)
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        self.tags.append(tag)
+        for key in ("src", "href", "xlink:href"):
+            if key in attrs:
+                self.links.append((tag, attrs[key]))
+        if tag == "a" and attrs.get("href", "").startswith("#"):
+            self.anchors.append(attrs["href"][1:])
+        if tag == "h2":
+            self._heading = ""
+        elif tag == "table":
+            self._table = attrs.get("id", f"table{len(self.tables)}")
+            self.tables[self._table] = {"thead": [], "tbody": [], "tfoot": []}
+        elif tag in ("thead", "tbody", "tfoot"):
+            self._section = tag
+        elif tag == "tr":
+            self._row = []
+        elif tag in ("td", "th"):
+            self._cell = ""
+
+    def handle_endtag(self, tag):
+        if tag == "h2" and self._heading is not None:
+            self.headings.append(re.sub(r"^\d+\.\s*", "", self._heading.strip()))
+            self._heading = None
+        elif tag in ("td", "th") and self._cell is not None:
+            self._row.append(self._cell.strip())
+            self._cell = None
+        elif tag == "tr" and self._row is not None and self._table is not None:
+            self.tables[self._table][self._section or "tbody"].append(self._row)
+            self._row = None
+        elif tag == "table":
+            self._table = self._section = None
+
+    def handle_data(self, data):
+        if self._heading is not None:
+            self._heading += data
+        if self._cell is not None:
+            self._cell += data
+
+
+def number(text: str) -> float:
+    return float(text.replace("−", "-").rstrip("*"))
+
+
+@pytest.fixture(scope="module")
+def paper_file(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("model")
+    path = folder / "paper.toml"
+    from vedamp.modelfile import example_text
+
+    path.write_text(example_text("paper"), encoding="utf-8")
+    return path
+
+
+def run(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+def report(argv, capsys):
+    """Run ``vedamp report``; returns (stdout, stderr), asserting success."""
+    try:
+        main(["report", *argv])
+    except SystemExit as exc:  # pragma: no cover - shows the error
+        pytest.fail(f"vedamp report exited {exc.code}: {capsys.readouterr().err}")
+    out = capsys.readouterr()
+    return out.out, out.err
+
+
+@pytest.fixture(scope="module")
+def paper_report(paper_file, tmp_path_factory):
+    out = tmp_path_factory.mktemp("report") / "out"
+    try:
+        main(["report", str(paper_file), "--output", str(out)])
+    except SystemExit as exc:  # pragma: no cover
+        pytest.fail(f"vedamp report exited {exc.code}")
+    page = out / "report.html"
+    return out, page.read_text(encoding="utf-8")
+
+
+# -- the page ---------------------------------------------------------------------------------
+
+
+def test_page_has_every_section_and_a_table_of_contents(paper_report):
+    _, text = paper_report
+    page = Page(text)
+    assert page.headings[0] == "Contents"
+    assert page.headings[1:] == SECTIONS + ["Files and provenance"]
+    for anchor in ("model", "modes", "temperature", "frf", "shapes", "files"):
+        assert anchor in page.anchors
+        assert f'id="{anchor}"' in text
+
+
+def test_modal_table_has_every_mode_at_the_chosen_temperatures(paper_report):
+    _, text = paper_report
+    table = Page(text).tables["modal-table"]
+    assert len(table["tbody"]) == 5  # five storeys, five modes
+    temps = [number(re.search(r"T = (\S+)", h).group(1)) for h in table["thead"][0][1:]]
+    # the default: the range -10 ... 60 °C, its ends, T0 = 12 °C and the model's 20 °C, and one between
+    assert temps[0] == -10 and temps[-1] == 60 and 12 in temps and 20 in temps and len(temps) == 5
+    assert [r[0] for r in table["tbody"]] == ["1", "2", "3", "4", "5"]
+
+
+def test_modal_table_agrees_with_the_exact_state_space_method(paper_report, paper_file):
+    """ω and γ on the page (4 and 3 significant digits) against the exact method's eigenvalues (α = 1)."""
+    from vedamp.modal import modes_at
+    from vedamp.modelfile import load_model
+
+    _, text = paper_report
+    table = Page(text).tables["modal-table"]
+    temps = [number(re.search(r"T = (\S+)", h).group(1)) for h in table["thead"][0][1:]]
+    exact = modes_at(load_model(paper_file), temps, method="exact")
+    for k, res in enumerate(exact):
+        for row, mode in zip(table["tbody"], res.modes):
+            omega, gamma = number(row[1 + 3 * k]), number(row[2 + 3 * k])
+            assert omega == pytest.approx(mode.omega, rel=6e-4)
+            assert gamma == pytest.approx(mode.damping_ratio, rel=6e-3)
+            assert number(row[3 + 3 * k]) == pytest.approx(mode.omega / (2 * np.pi), rel=6e-4)
+
+
+def _ksb_sum_of_drifts(omega, T):
+    """S_m(ω) of the paper's frame with a KsB damper per storey, from a closed form of D(iω) (WLF, eq. 20)."""
+    m, k, k0, c0, b1, C1, C2, T0 = 5000.0, 2.6e6, 4e5, 4e4, 3000.0, 6.71, 135.0, 12.0
+    aT = 10 ** (-C1 * (T - T0) / (C2 + T - T0))
+    s = 1j * omega
+    kelvin = k0 + c0 * aT * s
+    B = kelvin * b1 * s**2 / (kelvin + b1 * s**2)
+    n = 5
+    L = np.zeros((n, n), dtype=complex)
+    for i in range(n):  # storey i joins floors i-1 and i: stiffness k + B
+        L[i, i] += 1
+        if i > 0:
+            L[i - 1, i - 1] += 1
+            L[i, i - 1] -= 1
+            L[i - 1, i] -= 1
+    D = -omega**2 * m * np.eye(n) + (k + B) * L
+    H = -np.linalg.solve(D, m * np.ones(n))
+    return float(np.sum(np.abs(np.diff(np.concatenate([[0.0], H])))))
+
+
+def test_frf_peaks_agree_with_a_closed_form(paper_report):
+    out, text = paper_report
+    tables = Page(text).tables
+    frf = next(t for t in tables.values() if t["thead"] and t["thead"][0][1].startswith("peak S"))
+    assert len(frf["tbody"]) == 5
+    from vedamp.results import read_csv
+
+    header, data, _ = read_csv(out / "data" / "frf.csv")
+    for row in frf["tbody"]:
+        T, peak, at = number(row[0]), number(row[1]), number(row[2])
+        # the page's peak is the true one (the closed form's maximum by Brent's method) to its 4 digits, or a
+        # little less (the grid's frequencies need not hit the peak)
+        from scipy.optimize import minimize_scalar
+
+        best = minimize_scalar(lambda w: -_ksb_sum_of_drifts(w, T), bounds=(0.99 * at, 1.01 * at),
+                               method="bounded", options={"xatol": 1e-10})
+        true = -best.fun
+        assert 0.97 * true <= peak <= true * (1 + 5e-4)
+        # every 50th frequency of the CSV against the closed form, to all digits
+        rows = data[np.isclose(data[:, 0], T)]
+        assert len(rows) > 1000
+        for r in rows[1::50]:
+            assert r[header.index("sum_of_drifts")] == pytest.approx(_ksb_sum_of_drifts(r[1], T), rel=1e-9)
+
+
+def test_page_is_self_contained(paper_report):
+    _, text = paper_report
+    page = Page(text)
+    assert text.count("<svg") >= 4
+    assert "script" not in page.tags and "link" not in page.tags and "img" not in page.tags
+    assert "<script" not in text.lower()
+    for tag, target in page.links:
+        assert target.startswith("#"), f"<{tag}> refers to {target}"
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", text, re.I)
+    assert "@import" not in text and "url(http" not in text
+    # every inline figure's ids are its own: a reference (url(#…), href="#…") points into the same figure
+    ids = re.findall(r'\bid="([^"]+)"', text)
+    assert len(ids) == len(set(ids))
+
+
+def test_figures_and_data_are_written_alongside(paper_report):
+    out, _ = paper_report
+    names = sorted(p.name for p in (out / "figures").glob("*.svg"))
+    assert names == ["frf_drifts.svg", "frf_sum.svg", "mode_shapes.svg", "temperature.svg"]
+    for p in (out / "figures").glob("*.svg"):
+        assert p.read_text(encoding="utf-8").lstrip().startswith("<?xml")
+    from vedamp.results import read_csv
+
+    header, data, _ = read_csv(out / "data" / "temperature_curves.csv")
+    assert header[0] == "temperature" and len(data) == 71
+    np.testing.assert_allclose(data[:, 0], np.linspace(-10, 60, 71))
+    header, data, _ = read_csv(out / "data" / "modal.csv", text_columns=("overdamped",))
+    assert header == ["temperature", "mode", "omega", "damping_ratio", "frequency_hz", "overdamped"]
+    assert len(data) == 25
+    summary = json.loads((out / "data" / "report.json").read_text(encoding="utf-8"))
+    assert summary["model"]["materials"][0]["C1"] == "6.71"
+    assert len(summary["modes"]) == 5
+
+
+def test_model_summary_shows_structure_dampers_and_material(paper_report):
+    _, text = paper_report
+    assert "shear frame" in text and "2.6e+06" in text
+    assert "KsB" in text and "k0 = 400000 N/m" in text and "b1 = 3000 kg" in text
+    assert "deltane350" in text and ">6.71<" in text and ">135<" in text and ">-123<" in text
+
+
+def test_prints_the_path_and_rerun_replaces_its_own_files(paper_file, tmp_path, capsys):
+    out = tmp_path / "a" / "b"
+    printed, _ = report([str(paper_file), "-o", str(out), "-T", "0:40:5"], capsys)
+    assert printed.strip() == str(out / "report.html")
+    first = (out / "data" / "temperature_curves.csv").read_text()
+    printed, _ = report([str(paper_file), "-o", str(out), "-T", "0:40:9"], capsys)
+    assert (out / "data" / "temperature_curves.csv").read_text() != first
+    table = Page((out / "report.html").read_text(encoding="utf-8")).tables["modal-table"]
+    temps = [number(re.search(r"T = (\S+)", h).group(1)) for h in table["thead"][0][1:]]
+    assert temps == [0, 10, 20, 30, 40]
+
+
+def test_one_temperature_is_the_table_and_at_chooses(paper_file, tmp_path, capsys):
+    report([str(paper_file), "-o", str(tmp_path / "one"), "-T", "25"], capsys)
+    page = Page((tmp_path / "one" / "report.html").read_text(encoding="utf-8"))
+    assert page.tables["modal-table"]["thead"][0][1:] == ["T = 25 °C"]
+    report([str(paper_file), "-o", str(tmp_path / "at"), "--at", "5,35"], capsys)
+    page = Page((tmp_path / "at" / "report.html").read_text(encoding="utf-8"))
+    assert page.tables["modal-table"]["thead"][0][1:] == ["T = 5 °C", "T = 35 °C"]
+
+
+def test_default_temperatures_follow_the_reference():
+    from vedamp.demo import paper_model
+    from vedamp.report import chosen_temperatures, default_temperatures
+    from vedamp.parameters import with_parameter
+
+    m = paper_model("KsB")
+    T = default_temperatures(m)
+    np.testing.assert_allclose(T, np.linspace(-10, 60, 71))
+    assert chosen_temperatures(m, T) == (-10.0, 12.0, 20.0, 42.0, 60.0) or set(chosen_temperatures(m, T)) >= {
+        -10.0, 12.0, 20.0, 60.0}
+    hot = with_parameter(m, "materials.deltane350.reference_temperature", 47.0)
+    T = default_temperatures(hot)
+    assert T[0] == 20.0 and T[-1] == 90.0 and np.all(np.diff(T) == 1.0)
+    # never at or below the WLF asymptote T0 - C2
+    tight = with_parameter(m, "materials.deltane350.wlf.C2", 15.0)
+    assert default_temperatures(tight)[0] == -2.0
+
+
+# -- the design section --------------------------------------------------------------------------
+
+DESIGN = {"optimum": {"dampers[1].k0": 1.2e6, "dampers[1].c0": 8.0e4}, "objective": 0.5,
+          "by_temperature": [{"temperature": t, "objective": o} for t, o in
+                             ((0, 0.5), (10, 0.3), (20, 0.35), (30, 0.42), (40, 0.5))],
+          "initial": {"design": {"dampers[1].k0": 4.0e5, "dampers[1].c0": 4.0e4}, "objective": 1.7},
+          "evaluations": 812, "converged": True}
+
+
+def test_design_section(paper_file, tmp_path, capsys):
+    path = tmp_path / "design.json"
+    path.write_text(json.dumps(DESIGN), encoding="utf-8")
+    out = tmp_path / "out"
+    report([str(paper_file), "-o", str(out), "--design", str(path)], capsys)
+    text = (out / "report.html").read_text(encoding="utf-8")
+    page = Page(text)
+    assert page.headings[1:] == SECTIONS + ["Design", "Files and provenance"]
+    rows = page.tables["design-table"]["tbody"]
+    assert rows[0] == ["dampers[1].k0", "400000", "1.2e+06", "3"]
+    assert rows[1] == ["dampers[1].c0", "40000", "80000", "2"]
+    assert rows[2][:3] == ["objective (aggregate)", "1.7", "0.5"] and rows[2][3] == "−70.6 %"
+    by_t = page.tables["design-by-temperature"]["tbody"]
+    assert [r[:2] for r in by_t] == [["0", "0.5"], ["10", "0.3"], ["20", "0.35"], ["30", "0.42"], ["40", "0.5"]]
+    # γ1 of both designs at 20 °C, against the exact method with the optimum's parameters set independently
+    from vedamp.demo import paper_document
+    from vedamp.modal import modes
+    from vedamp.modelfile import parse_model
+
+    doc = paper_document("KsB")
+    doc["dampers"][0].update(k0=1.2e6, c0=8.0e4)
+    gamma_opt = modes(parse_model(doc), 20.0, method="exact").damping_ratio[0]
+    gamma_ini = modes(parse_model(paper_document("KsB")), 20.0, method="exact").damping_ratio[0]
+    assert number(by_t[2][2]) == pytest.approx(gamma_ini, rel=6e-3)
+    assert number(by_t[2][3]) == pytest.approx(gamma_opt, rel=6e-3)
+    assert "812 evaluations" in text and "converged" in text
+    assert (out / "figures" / "design.svg").is_file()
+    assert json.loads((out / "data" / "design.json").read_text())["optimum"] == DESIGN["optimum"]
+    assert "id=\"fig-design\"" in text
+
+
+@pytest.mark.parametrize("doc, words", [
+    ("not json", "is not JSON"),
+    ("[1, 2]", "JSON object"),
+    (json.dumps({k: v for k, v in DESIGN.items() if k != "initial"}), "missing key initial"),
+    (json.dumps({**DESIGN, "objective": "low"}), "objective must be a finite number"),
+    (json.dumps({**DESIGN, "optimum": {}}), "optimum must be an object"),
+    (json.dumps({**DESIGN, "by_temperature": [{"temperature": 1}]}), "by_temperature[0]"),
+    (json.dumps({**DESIGN, "converged": "yes"}), "converged must be true or false"),
+    (json.dumps({**DESIGN, "evaluations": -1}), "evaluations must be a non-negative integer"),
+    (json.dumps({**DESIGN, "optimum": {"dampers[1].q0": 1.0}}), "optimum dampers[1].q0"),
+    (json.dumps({**DESIGN, "optimum": {"dampers[1].k0": -5.0}}), "optimum dampers[1].k0"),
+])
+def test_bad_design_file_is_one_line_exit_2(paper_file, tmp_path, capsys, doc, words):
+    path = tmp_path / "design.json"
+    path.write_text(doc, encoding="utf-8")
+    code, out, err = run(["report", str(paper_file), "-o", str(tmp_path / "out"), "--design", str(path)], capsys)
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("vedamp: error: --design") and words in err, err
+    assert not (tmp_path / "out" / "report.html").exists()
+
+
+def test_missing_design_file(paper_file, tmp_path, capsys):
+    code, _, err = run(["report", str(paper_file), "-o", str(tmp_path), "--design", str(tmp_path / "nope.json")],
+                       capsys)
+    assert code == 2 and err.count("\n") == 1 and "--design" in err
+
+
+# -- the time-history section ----------------------------------------------------------------------
+
+
+def test_record_without_time_histories_names_record(paper_file, tmp_path, capsys, monkeypatch):
+    import vedamp.history
+
+    monkeypatch.delattr(vedamp.history, "time_history", raising=False)
+    record = tmp_path / "record.txt"
+    record.write_text("0 0\n", encoding="utf-8")
+    code, _, err = run(["report", str(paper_file), "-o", str(tmp_path / "out"), "--record", str(record)], capsys)
+    assert code == 2 and err.count("\n") == 1 and err.startswith("vedamp: error: --record"), err
+
+
+class _FakeHistory:
+    """Stands in for vedamp.history's HistoryResult: the dictionary of the contract, a figure."""
+
+    def __init__(self, temperature):
+        self.temperature = temperature
+
+    def to_dict(self):
+        f = 1.0 + self.temperature / 100.0
+        return {"temperature": self.temperature, "record": {"name": "test record", "dt": 0.01},
+                "peak": {"displacement": [0.01 * f * i for i in range(1, 6)],
+                         "drift": [0.01 * f * (6 - i) for i in range(1, 6)],
+                         "absolute_acceleration": [1.0 + i for i in range(5)], "base_shear": 1.5e5 * f,
+                         "damper_force": [2e4] * 5},
+                "time_of_peak": {"drift": [3.25] * 5}}
+
+    def plot(self, path=None):
+        from vedamp.plotting import pyplot
+
+        fig, ax = pyplot().subplots()
+        ax.plot([0, 1], [0, self.temperature])
+        ax.set_title(f"fake history at {self.temperature:g} °C")
+        return fig
+
+
+def test_record_section_with_a_time_history_api(paper_file, tmp_path, capsys, monkeypatch):
+    """The section drawn from the contract's dictionary (the real time histories are tested where they live)."""
+    import vedamp.history
+
+    calls = []
+    monkeypatch.setattr(vedamp.history, "read_record", lambda path, units=None, scale=1.0, dt=None: {"path": path},
+                        raising=False)
+    monkeypatch.setattr(vedamp.history, "time_history",
+                        lambda model, record, T: calls.append(T) or _FakeHistory(T), raising=False)
+    record = tmp_path / "record.txt"
+    record.write_text("0 0\n", encoding="utf-8")
+    out = tmp_path / "out"
+    report([str(paper_file), "-o", str(out), "--record", str(record), "--at", "0,20,40"], capsys)
+    assert calls == [0.0, 20.0, 40.0]
+    text = (out / "report.html").read_text(encoding="utf-8")
+    page = Page(text)
+    assert page.headings[1:] == SECTIONS + ["Time history", "Files and provenance"]
+    peaks = page.tables["history-peaks"]["tbody"]
+    assert [r[0] for r in peaks] == ["0", "20", "40"]
+    assert peaks[1][1:5] == ["0.06", "1", "3.25", "0.06"] and peaks[1][6] == "1.8e+05"
+    assert (out / "figures" / "history_envelope.svg").is_file() and (out / "figures" / "history_20C.svg").is_file()
+    assert len(json.loads((out / "data" / "history.json").read_text())) == 3
+    assert "test record" in text
+
+
+# -- refusals ---------------------------------------------------------------------------------------------
+
+
+def test_output_that_is_a_file_is_refused(paper_file, tmp_path, capsys):
+    target = tmp_path / "file"
+    target.write_text("x")
+    code, _, err = run(["report", str(paper_file), "-o", str(target)], capsys)
+    assert code == 2 and err.count("\n") == 1 and "--output" in err and "not a folder" in err
+
+
+def test_never_overwrites_the_model_or_the_design_file(tmp_path, capsys):
+    from vedamp.modelfile import example_text
+
+    out = tmp_path / "out"
+    (out / "data").mkdir(parents=True)
+    model = out / "report.html"
+    model.write_text(example_text("paper"), encoding="utf-8")
+    code, _, err = run(["report", str(model), "-o", str(out)], capsys)
+    assert code == 2 and "refusing to overwrite" in err
+    assert model.read_text(encoding="utf-8") == example_text("paper")
+    model = tmp_path / "paper.toml"
+    model.write_text(example_text("paper"), encoding="utf-8")
+    design = out / "data" / "design.json"
+    design.write_text(json.dumps(DESIGN), encoding="utf-8")
+    code, _, err = run(["report", str(model), "-o", str(out), "--design", str(design)], capsys)
+    assert code == 2 and "refusing to overwrite" in err and str(design) in err
+    assert json.loads(design.read_text()) == DESIGN
+
+
+@pytest.mark.parametrize("args, option", [
+    (["-T", "-200:10:5"], "--temperature"),
+    (["--at", "1,2,3,4,5,6"], "--at"),
+    (["--at", "-150"], "--at"),
+    (["-T", "abc"], "--temperature"),
+])
+def test_bad_temperatures_are_one_line(paper_file, tmp_path, capsys, args, option):
+    code, _, err = run(["report", str(paper_file), "-o", str(tmp_path / "o"), *args], capsys)
+    assert code == 2 and err.count("\n") == 1 and option in err, err
+
+
+def test_missing_output_option(paper_file, capsys):
+    code, _, err = run(["report", str(paper_file)], capsys)
+    assert code == 2 and "--output" in err
+
+
+# -- in a browser ----------------------------------------------------------------------------------
+
+
+def _browser_required() -> bool:
+    return bool(os.environ.get("CI")) or os.environ.get("VEDAMP_REQUIRE_BROWSER") == "1"
+
+
+def _chromium():
+    path = CHROMIUM if os.path.isfile(CHROMIUM) else shutil.which("chromium")
+    if path is None or not os.access(path, os.X_OK):
+        message = (f"Chromium is not installed ({CHROMIUM}); .ci/run installs Debian's chromium package "
+                   "(apt-get install chromium)")
+        if _browser_required():
+            pytest.fail(message + " -- and this is CI, where the browser test must run")
+        pytest.skip(message)
+    return path
+
+
+def test_report_renders_in_headless_chromium(paper_report, tmp_path):
+    from PIL import Image  # matplotlib depends on pillow
+
+    chromium = _chromium()
+    out, _ = paper_report
+    shot = tmp_path / "shot.png"
+    cmd = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+           "--disable-background-networking", "--disable-component-update", "--disable-sync",
+           f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}", "--window-size=1200,3000",
+           (out / "report.html").resolve().as_uri()]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    assert shot.is_file(), f"no screenshot (exit {proc.returncode}): {proc.stderr[-2000:]}"
+    image = np.asarray(Image.open(shot).convert("RGB"))
+    assert image.shape[:2] == (3000, 1200)
+    non_white = np.mean(np.any(image < 245, axis=2))
+    colours = len(np.unique(image.reshape(-1, 3) // 4, axis=0))
+    assert non_white > 0.08, f"only {non_white:.1%} of the screenshot is not white"
+    assert colours > 200, f"only {colours} distinct colours: the figures did not render"
+    # the header's blue band (CSS applied) and the figures' lines (SVG drawn) are there
+    header = image[:60, 600]
+    assert np.all(np.abs(header.astype(int) - [0x1f, 0x5f, 0xa8]).max(axis=1) < 12)
+    figure_rows = image[1600:3000]
+    assert np.mean(np.any(figure_rows < 200, axis=2)) > 0.02
+
+
+def test_command_is_off_the_cli_import_path():
+    code = ("import sys, vedamp.cli; "
+            "bad = [m for m in ('jinja2', 'matplotlib', 'scipy.optimize', 'pandas') if m in sys.modules]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
