@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..plotting import plot_frf, pyplot
+from ..plotting import pyplot
 
 __all__ = ["ReportFigure", "svg_of", "inline_svg", "report_figures", "temperature_figure", "frf_sum_figure",
-           "history_envelope_figure", "design_figure", "mode_shapes_figure"]
+           "history_envelope_figure", "design_figure", "mode_shapes_figure", "frf_drifts_figure"]
 
 #: matplotlib settings of every report figure: text as paths, reproducible ids, no date in the file.
 RC = {"svg.fonttype": "path", "svg.hashsalt": "vedamp-report", "font.size": 9.5, "axes.titlesize": 10,
@@ -235,6 +235,38 @@ def _span(values) -> str:
     return f"{lo:.4g}" if np.isclose(lo, hi, rtol=5e-4) else f"{lo:.4g} … {hi:.4g}"
 
 
+def frf_drifts_figure(data):
+    """Each drift |ΔH_i(ω)| and their sum S_m(ω), one panel per chosen temperature (two columns)."""
+    plt = pyplot()
+    frfs = [f for f in data.frfs if f is not None]
+    ncols = 1 if len(frfs) == 1 else 2
+    nrows = -(-len(frfs) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5.6 * ncols, 3.5 * nrows), squeeze=False)
+    for ax in axes.flat[len(frfs):]:
+        ax.set_visible(False)
+    for ax, frf in zip(axes.flat, frfs):
+        drift = frf.drift
+        many = drift.shape[1] > LEGEND_DRIFTS
+        for i in range(drift.shape[1]):
+            ax.plot(frf.omega, drift[:, i], lw=0.9, label=None if many and i >= LEGEND_DRIFTS else f"drift {i + 1}")
+        ax.plot(frf.omega, frf.sum_of_drifts, "k--", lw=1.1, label=r"sum $S_m(\omega)$")
+        if np.all(frf.sum_of_drifts[1:] > 0):
+            ax.set_yscale("log")
+        ax.set_xlabel(r"excitation frequency $\omega$ [rad/s]")
+        ax.set_ylabel(r"drift $|\Delta H_i(\omega)|$ [s²]")
+        ax.set_title(f"T = {frf.temperature:g} °C")
+        ax.grid(True, which="major", alpha=0.3)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 7), fontsize="small", frameon=False)
+    fig.suptitle(f"{data.title}: drift frequency response to unit harmonic ground acceleration")
+    fig.tight_layout(rect=(0, 0.06 if nrows < 3 else 0.035, 1, 1))
+    return fig
+
+
+#: Most drifts named in the legend of :func:`frf_drifts_figure`.
+LEGEND_DRIFTS = 12
+
+
 def _peaks(entry, key):
     return np.abs(np.asarray(entry["data"]["peak"][key], dtype=float))
 
@@ -311,8 +343,7 @@ def report_figures(data) -> list:
         out.append(_figure("frf_sum", "The sum of drifts S_m(ω) at each temperature of the modal table.",
                            frf_sum_figure(data)))
         out.append(_figure("frf_drifts", "Each storey's drift |ΔH_i(ω)| and their sum, one panel per temperature.",
-                           plot_frf(frfs, title=f"{data.title}: drift frequency response to unit harmonic "
-                                                "ground acceleration")))
+                           frf_drifts_figure(data)))
     out.append(_figure("mode_shapes", "Mode shapes, one panel per mode, one line per temperature of the modal table "
                                       "(real part solid, imaginary part dotted where visible; largest component 1).",
                        mode_shapes_figure(data)))
