@@ -42,7 +42,7 @@ TABLE_MODES = 20
 DESIGN_KEYS = ("optimum", "objective", "by_temperature", "initial", "evaluations", "converged")
 
 #: Units of the named models' parameters.
-PARAMETER_UNITS = {"k0": "N/m", "c0": "N·s^α/m", "b1": "kg", "alpha": "–", "G0": "N/m", "Ginf": "N/m", "tau": "s"}
+PARAMETER_UNITS = {"k0": "N/m", "c0": "N·s^α/m", "b1": "kg", "alpha": "", "G0": "N/m", "Ginf": "N/m", "tau": "s"}
 
 
 @dataclass(frozen=True, repr=False)
