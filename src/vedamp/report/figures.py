@@ -55,7 +55,7 @@ def svg_of(fig) -> str:
 
     buf = io.StringIO()
     with matplotlib.rc_context(RC):
-        fig.savefig(buf, format="svg", metadata={"Date": None})
+        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
     pyplot().close(fig)
     return buf.getvalue()
 
@@ -246,9 +246,13 @@ def frf_drifts_figure(data):
         ax.set_visible(False)
     for ax, frf in zip(axes.flat, frfs):
         drift = frf.drift
-        many = drift.shape[1] > LEGEND_DRIFTS
-        for i in range(drift.shape[1]):
-            ax.plot(frf.omega, drift[:, i], lw=0.9, label=None if many and i >= LEGEND_DRIFTS else f"drift {i + 1}")
+        if drift.shape[1] > LEGEND_DRIFTS:  # many: each in grey, the largest at each ω in colour
+            for i in range(drift.shape[1]):
+                ax.plot(frf.omega, drift[:, i], lw=0.5, color="0.75", label=None if i else "each drift")
+            ax.plot(frf.omega, drift.max(axis=1), lw=1.1, color="C0", label="largest drift")
+        else:
+            for i in range(drift.shape[1]):
+                ax.plot(frf.omega, drift[:, i], lw=0.9, label=f"drift {i + 1}")
         ax.plot(frf.omega, frf.sum_of_drifts, "k--", lw=1.1, label=r"sum $S_m(\omega)$")
         if np.all(frf.sum_of_drifts[1:] > 0):
             ax.set_yscale("log")
@@ -263,7 +267,7 @@ def frf_drifts_figure(data):
     return fig
 
 
-#: Most drifts named in the legend of :func:`frf_drifts_figure`.
+#: Most drifts :func:`frf_drifts_figure` draws one by one in colour (more: grey, with their largest).
 LEGEND_DRIFTS = 12
 
 
@@ -342,7 +346,8 @@ def report_figures(data) -> list:
     if frfs:
         out.append(_figure("frf_sum", "The sum of drifts S_m(ω) at each temperature of the modal table.",
                            frf_sum_figure(data)))
-        out.append(_figure("frf_drifts", "Each storey's drift |ΔH_i(ω)| and their sum, one panel per temperature.",
+        out.append(_figure("frf_drifts", "Each drift |ΔH_i(ω)| (storey drifts of a shear frame) and their sum, "
+                                         "one panel per temperature.",
                            frf_drifts_figure(data)))
     out.append(_figure("mode_shapes", "Mode shapes, one panel per mode, one line per temperature of the modal table "
                                       "(real part solid, imaginary part dotted where visible; largest component 1).",

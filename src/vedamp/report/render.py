@@ -90,7 +90,8 @@ def _key_numbers(data) -> list:
                    f"{_num(T[0])} … {_num(T[-1])} °C.")
     best = _extreme(T, g1, np.nanargmax)
     if best:
-        out.append(f"γ₁ is largest, {best['value']}, at {best['temperature']} °C; smallest {_num(np.nanmin(g1), 3)}.")
+        out.append(f"γ₁ is largest, {best['value']}, at {best['temperature']} °C; "
+                   f"smallest {_num(np.nanmin(g1), 3)}.")
     low = _extreme(T, sm, np.nanargmin)
     if low:
         out.append(f"S_m(ω₁) is lowest, {low['value']} s², at {low['temperature']} °C; largest "
@@ -187,6 +188,8 @@ def _context(data, figures, files, command, model_path):
         "temperature_range": f"{_num(data.temperatures[0])} … {_num(data.temperatures[-1])} °C "
                              f"({len(data.temperatures)} temperatures)",
         "default_range": data.default_range,
+        "has_materials": bool(data.summary_tables["materials"]),
+        "drift_label": "storey" if data.summary_tables["storeys"] else "drift",
         "modal_rows": _modal_rows(data, TABLE_MODES),
         "n_modes": data.n_modes,
         "table_modes": min(data.n_modes, TABLE_MODES),
