@@ -369,6 +369,11 @@ def test_record_without_time_histories_names_record(paper_file, tmp_path, capsys
     assert code == 2 and err.count("\n") == 1 and err.startswith("vedamp: error: --record"), err
 
 
+def test_record_options_need_record(paper_file, tmp_path, capsys):
+    code, _, err = run(["report", str(paper_file), "-o", str(tmp_path), "--record-units", "g"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "--record" in err
+
+
 class _FakeHistory:
     """Stands in for vedamp.history's HistoryResult: the dictionary of the contract, a figure."""
 
@@ -397,16 +402,19 @@ def test_record_section_with_a_time_history_api(paper_file, tmp_path, capsys, mo
     """The section drawn from the contract's dictionary (the real time histories are tested where they live)."""
     import vedamp.history
 
-    calls = []
-    monkeypatch.setattr(vedamp.history, "read_record", lambda path, units=None, scale=1.0, dt=None: {"path": path},
+    calls, reads = [], []
+    monkeypatch.setattr(vedamp.history, "read_record",
+                        lambda path, units=None, scale=1.0, dt=None: reads.append((path, units, scale, dt)) or {},
                         raising=False)
     monkeypatch.setattr(vedamp.history, "time_history",
                         lambda model, record, T: calls.append(T) or _FakeHistory(T), raising=False)
     record = tmp_path / "record.txt"
     record.write_text("0 0\n", encoding="utf-8")
     out = tmp_path / "out"
-    report([str(paper_file), "-o", str(out), "--record", str(record), "--at", "0,20,40"], capsys)
+    report([str(paper_file), "-o", str(out), "--record", str(record), "--at", "0,20,40", "--record-units", "g",
+            "--record-scale", "0.5"], capsys)
     assert calls == [0.0, 20.0, 40.0]
+    assert reads == [(str(record), "g", 0.5, None)]
     text = (out / "report.html").read_text(encoding="utf-8")
     page = Page(text)
     assert page.headings[1:] == SECTIONS + ["Time history", "Files and provenance"]

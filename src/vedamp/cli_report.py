@@ -27,13 +27,20 @@ from .errors import InputError
 @click.option("--record", default=None, metavar="R",
               help="A ground-motion record: adds the time-history section (drift envelope, peaks) at the table's "
                    "temperatures.")
+@click.option("--record-units", "record_units", default=None, metavar="UNITS",
+              help="With --record: the record's acceleration units (passed to vedamp.history.read_record).")
+@click.option("--record-scale", "record_scale", type=float, default=1.0, show_default=True,
+              help="With --record: a factor on the record's accelerations.")
+@click.option("--record-dt", "record_dt", type=float, default=None, metavar="SECONDS",
+              help="With --record: the time step of a record that does not give one.")
 @click.option("--design", "design_path", default=None, metavar="FILE",
               help="The JSON of `vedamp design --format json`: adds the design section (optimum against initial).")
 @click.option("--lowest", type=int, default=None, metavar="K",
               help="Only the K lowest modes (required above 500 degrees of freedom).")
 @click.option("--workers", type=int, default=1, show_default=True, help="Local worker processes for the sweeps.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar, no warnings.")
-def report(model, output, temperature, at, record, design_path, lowest, workers, quiet):
+def report(model, output, temperature, at, record, record_units, record_scale, record_dt, design_path, lowest,
+           workers, quiet):
     """Write DIR/report.html: the model, its modes, their change with temperature, drift FRFs and mode shapes.
 
     One self-contained page (inline CSS and SVG figures; no script, no
@@ -55,10 +62,12 @@ def report(model, output, temperature, at, record, design_path, lowest, workers,
     if temps is not None and len(np.unique(temps)) == 1:
         chosen, temps = (chosen or [float(temps[0])]), None
     history = None
+    if record is None and (record_units is not None or record_dt is not None or record_scale != 1.0):
+        raise InputError("--record", "--record-units, --record-scale and --record-dt need --record R")
     if record is not None:
         read_record, _ = history_api()
         try:
-            history = read_record(record)
+            history = read_record(record, units=record_units, scale=record_scale, dt=record_dt)
         except InputError as err:
             if err.field.startswith("--"):
                 raise

@@ -70,7 +70,7 @@ def inline_svg(svg: str, prefix: str) -> str:
     the figure shrinks with the page (``viewBox`` keeps its aspect).
     """
     start = svg.find("<svg")
-    body = svg[start:]
+    body = re.sub(r"<!--.*?-->\n?", "", svg[start:], flags=re.S)  # matplotlib's comments: the texts drawn
     ids = set(_ID.findall(body))
     if ids:
         body = _ID.sub(lambda m: f'id="{prefix}-{m.group(1)}"', body)
