@@ -279,8 +279,9 @@ def test_default_temperatures_follow_the_reference():
     m = paper_model("KsB")
     T = default_temperatures(m)
     np.testing.assert_allclose(T, np.linspace(-10, 60, 71))
-    assert chosen_temperatures(m, T) == (-10.0, 12.0, 20.0, 42.0, 60.0) or set(chosen_temperatures(m, T)) >= {
-        -10.0, 12.0, 20.0, 60.0}
+    # the ends, T0 = 12 °C, the model's 20 °C, and the first value at least 0.6 x 17.5 °C from all of them
+    assert chosen_temperatures(m, T) == (-10.0, 12.0, 20.0, 32.0, 60.0)
+    assert chosen_temperatures(m, [0.0, 5.0, 40.0]) == (0.0, 5.0, 40.0)
     hot = with_parameter(m, "materials.deltane350.reference_temperature", 47.0)
     T = default_temperatures(hot)
     assert T[0] == 20.0 and T[-1] == 90.0 and np.all(np.diff(T) == 1.0)
