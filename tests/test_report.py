@@ -341,6 +341,7 @@ def test_design_section(paper_file, tmp_path, capsys):
     (json.dumps({**DESIGN, "evaluations": -1}), "evaluations must be a non-negative integer"),
     (json.dumps({**DESIGN, "optimum": {"dampers[1].q0": 1.0}}), "optimum dampers[1].q0"),
     (json.dumps({**DESIGN, "optimum": {"dampers[1].k0": -5.0}}), "optimum dampers[1].k0"),
+    (json.dumps({**DESIGN, "by_temperature": [{"temperature": -200, "objective": 1.0}]}), "WLF asymptote"),
 ])
 def test_bad_design_file_is_one_line_exit_2(paper_file, tmp_path, capsys, doc, words):
     path = tmp_path / "design.json"

@@ -485,6 +485,10 @@ def build_report(model, temperatures=None, chosen=None, *, title="model", lowest
         optimum, design_notes = design_models(model, design)
         notes.extend(design_notes)
         design_temps = np.unique(np.concatenate([temps, [r["temperature"] for r in design["by_temperature"]]]))
+        try:
+            model.shift_factors(design_temps)
+        except InputError as err:
+            raise InputError("--design", f"by_temperature: {err.message}") from None
         checked_design = {**design, "sweep": sweep(optimum, design_temps, **run), "initial_sweep": swept
                           if len(design_temps) == len(temps) else sweep(model, design_temps, **run),
                           "modal": modes_at(optimum, list(chosen), lowest=lowest)}
