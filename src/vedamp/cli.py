@@ -546,6 +546,7 @@ def main(argv=None):
 
 # Commands in modules of their own register themselves on import (their modules import this one).
 from . import cli_fit  # noqa: E402,F401  (registers command)
+from . import cli_report  # noqa: E402,F401  (registers command)
 
 if __name__ == "__main__":  # pragma: no cover
     # ``python -m vedamp.cli`` runs this file as __main__, a second copy of the module on which the
