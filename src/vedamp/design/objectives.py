@@ -1,0 +1,494 @@
+"""Design objectives: numbers to minimise, of a model at a temperature, in a registry.
+
+An objective is a callable ``function(model, temperature) -> float`` (lower
+is better) with its formula and units; :data:`OBJECTIVES` maps names to
+:class:`Objective` records and :func:`register_objective` adds one.  Built in:
+
+``peak_drift_frf`` (s²)
+    The H∞ norm of the storey drifts, ``max_ω max_i |ΔH_i(iω)|`` with
+    ``ΔH_i = H_i − H_{i−1}``, ``H(ω) = −D(iω)⁻¹ M r`` (m per m/s² of ground
+    acceleration).  Found by :class:`PeakFinder`: a global search over a
+    log-spaced grid of the band, then every local maximum of the grid refined
+    by golden-section search between its neighbours (a grid alone misses
+    sharp peaks).
+``sum_of_drifts`` (s²)
+    The paper's ``S_m(ω₁) = Σ_i |ΔH_i(iω₁)|`` at the first damped natural
+    frequency (eq. 17; continuation of the modes at each temperature).
+``damping_ratio`` (dimensionless)
+    ``−γ₁`` (minimised: the first mode's damping ratio maximised);
+    :func:`damping_objective` makes the same for another mode.
+``total_inertance`` (kg)
+    ``Σ_g b1_g · (dampers in group g)``: a design's cost, for ``--pareto``;
+    independent of temperature.
+
+The time-history objectives ``rms_drift`` and ``peak_drift_history`` belong
+to the earthquake module; until it registers them (:data:`PENDING` says what
+they need), asking for them is an :class:`~vedamp.errors.InputError`.
+
+Registering another objective::
+
+    from vedamp.design.objectives import register_objective
+
+    def rms_drift(model, temperature):
+        \"\"\"RMS storey drift ... (m).\"\"\"
+        return ...
+
+    register_objective("rms_drift", rms_drift, units="m")
+
+(``batched=f(model, temperatures) -> ndarray`` may be given too, to solve
+every temperature at once; ``replace=True`` to override.)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["Objective", "OBJECTIVES", "PENDING", "register_objective", "get_objective", "aggregate",
+           "AGGREGATES", "PeakFinder", "peak_drift_frf", "sum_of_drifts", "damping_ratio", "damping_objective",
+           "total_inertance", "objective_names"]
+
+#: How a per-temperature objective becomes one number: the worst (max) or the mean over the temperatures.
+AGGREGATES = ("worst", "mean")
+
+
+@dataclass(frozen=True)
+class Objective:
+    """A registered objective.
+
+    Attributes
+    ----------
+    name : str
+    function : callable
+        ``function(model, temperature) -> float``, lower is better;
+        ``temperature`` in °C (None: every material at its reference
+        temperature).
+    units : str
+        Of the value (``"s^2"``, ``"m"``, ``"kg"``, ``""``).
+    description : str
+        The formula (the function's docstring by default).
+    batched : callable or None
+        ``batched(model, temperatures) -> ndarray`` of one value per
+        temperature, when faster than a loop.
+    depends_on_temperature : bool
+        False for a property of the design alone (``total_inertance``).
+    """
+
+    name: str
+    function: Callable
+    units: str = ""
+    description: str = ""
+    batched: Callable | None = None
+    depends_on_temperature: bool = True
+
+    def __call__(self, model, temperature=None) -> float:
+        return float(self.function(model, temperature))
+
+    def evaluate(self, model, temperatures) -> np.ndarray:
+        """One value per temperature, shape (len(temperatures),)."""
+        temps = list(temperatures)
+        if not self.depends_on_temperature:
+            return np.full(len(temps), float(self.function(model, temps[0] if temps else None)))
+        if self.batched is not None:
+            return np.asarray(self.batched(model, temps), dtype=float).reshape(len(temps))
+        return np.array([float(self.function(model, t)) for t in temps])
+
+
+#: The registry: name -> Objective.
+OBJECTIVES: dict[str, Objective] = {}
+
+#: Names the command line accepts before their module registers them, and what they need.
+PENDING = {
+    "rms_drift": "needs the random-vibration module (issue 11), which is not installed in this vedamp",
+    "peak_drift_history": "needs vedamp.history.time_history and a ground-motion record (issue 11), which are "
+                          "not installed in this vedamp",
+}
+
+
+def register_objective(name: str, function: Callable, *, units: str = "", description: str | None = None,
+                       batched: Callable | None = None, depends_on_temperature: bool = True,
+                       replace: bool = False) -> Objective:
+    """Add ``function(model, temperature) -> float`` (lower is better) to :data:`OBJECTIVES` as ``name``.
+
+    Parameters
+    ----------
+    name : str
+    function : callable
+    units : str
+        Units of the value.
+    description : str, optional
+        Its formula; the function's docstring by default.
+    batched : callable, optional
+        ``batched(model, temperatures) -> array`` of one value per temperature.
+    depends_on_temperature : bool
+    replace : bool
+        Allow replacing an objective of that name.
+
+    Returns
+    -------
+    Objective
+    """
+    if not name or not name.replace("_", "").isalnum():
+        raise ValueError(f"objective names are identifiers, got {name!r}")
+    if name in OBJECTIVES and not replace:
+        raise ValueError(f"objective {name!r} is registered already (replace=True to override)")
+    desc = description if description is not None else (function.__doc__ or "").strip()
+    obj = Objective(name, function, units, desc, batched, depends_on_temperature)
+    OBJECTIVES[name] = obj
+    return obj
+
+
+def objective_names() -> list[str]:
+    """Every name the command line knows: the registered ones and the :data:`PENDING` ones."""
+    return sorted(set(OBJECTIVES) | set(PENDING))
+
+
+def get_objective(name: str, field: str = "objective") -> Objective:
+    """The registered objective ``name``.
+
+    Raises
+    ------
+    InputError
+        Unknown (with the known names), or one of :data:`PENDING` not yet
+        registered (saying what it needs).
+    """
+    if name in OBJECTIVES:
+        return OBJECTIVES[name]
+    if name in PENDING:
+        raise InputError(field, f"{name} {PENDING[name]}")
+    from ..hints import did_you_mean
+
+    raise InputError(field, f"unknown objective {name!r}{did_you_mean(name, objective_names())}; "
+                            f"expected one of {', '.join(objective_names())}")
+
+
+def aggregate(values, how: str) -> float:
+    """``max`` (``"worst"``) or ``mean`` (``"mean"``) of per-temperature values; inf if any is not finite."""
+    v = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(v)):
+        return math.inf
+    if how == "worst":
+        return float(np.max(v))
+    if how == "mean":
+        return float(np.mean(v))
+    raise InputError("aggregate", f"must be one of {', '.join(AGGREGATES)}, got {how!r}")
+
+
+# -- peak_drift_frf ------------------------------------------------------------------------------------------
+
+#: Golden-section iterations refining each local maximum of the grid (bracket shrinks by 0.618 each).
+GOLDEN_STEPS = 40
+_GOLD = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+class PeakFinder:
+    """``max_i |ΔH_i(iω)|`` of one model at a batch of temperatures, and its maximum over ω.
+
+    One assembled :func:`~vedamp.assembly.reduced_operator` for every
+    temperature; every evaluation is one batch of dense ``n × n`` solves
+    (frequencies and temperatures together).
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : sequence of float or None
+        °C.
+    band : (float, float), optional
+        rad/s; by default ``[ω₁/10, 3 ω_n]`` of the undamped structure
+        (every structural mode, the static plateau and the damper modes in
+        between).
+    per_decade : int
+        Grid points per decade (log-spaced): 240 is a spacing of 1 %, so that
+        the grid point nearest a peak of damping ratio 0.1 % is still a local
+        maximum of the grid.
+
+    Notes
+    -----
+    The global search is the grid; each local maximum of the grid (the
+    largest drift over the storeys) is refined by golden-section search on
+    the bracket of its two neighbours, which converges to the peak when the
+    response is unimodal there.  Two peaks closer than one grid spacing count
+    as one.
+    """
+
+    def __init__(self, model, temperatures, band=None, per_decade: int = 240):
+        from ..assembly import reduced_operator
+
+        self.model = model
+        self.temps = [None if t is None else float(t) for t in temperatures]
+        self.P = len(self.temps)
+        if band is None:
+            band = default_band(model)
+        lo, hi = float(band[0]), float(band[1])
+        if not (0 < lo < hi and math.isfinite(hi)):
+            raise InputError("band", f"must be 0 < low < high, got {lo:g}, {hi:g}")
+        self.band = (lo, hi)
+        count = max(16, int(math.ceil(per_decade * math.log10(hi / lo))) + 1)
+        self.grid = np.geomspace(lo, hi, count)
+        self.sparse = model.sparse
+        if not self.sparse:
+            op_temps = None if all(t is None for t in self.temps) else self.temps
+            self.op = reduced_operator(model, op_temps)
+            self.single = self.op.n_problems == 1
+        st = model.structure
+        self.rhs = -(st.mass @ st.ground_influence).astype(complex)
+        self.evaluations = 0
+
+    def drift(self, omega, p) -> np.ndarray:
+        """``max_i |ΔH_i(iω)|`` (s²) at frequencies ``omega`` of problems ``p`` (same shape); inf where singular."""
+        omega = np.asarray(omega, dtype=float)
+        p = np.asarray(p, dtype=int)
+        shape = omega.shape
+        w, pp = omega.ravel(), p.ravel()
+        self.evaluations += w.size
+        if self.sparse:
+            from ..response import displacements
+
+            temps = np.array([self.temps[k] for k in pp], dtype=float)
+            H, singular = displacements(self.model, w, None if self.temps[0] is None else temps,
+                                        self.model.structure.ground_influence)
+        else:
+            from ..nep.split import batched_solve
+
+            s = 1j * w
+            if self.single:
+                pp = np.zeros_like(pp)
+            H = np.empty((w.size, self.model.n), dtype=complex)
+            singular = np.zeros(w.size, dtype=bool)
+            size = 4096
+            for a in range(0, w.size, size):
+                b = min(w.size, a + size)
+                T, _, _ = self.op.matrices(s[a:b], np.ones(b - a), pp[a:b], "T")
+                x, ok = batched_solve(T, np.broadcast_to(self.rhs, (b - a, self.model.n)).copy())
+                H[a:b] = x
+                singular[a:b] = ~ok
+        d = self.model.structure.drifts_of(H)
+        out = np.where(singular, np.inf, np.max(d, axis=1))
+        return out.reshape(shape)
+
+    def grid_values(self) -> np.ndarray:
+        """The drift on the grid, shape (P, G)."""
+        G = len(self.grid)
+        w = np.tile(self.grid, self.P)
+        p = np.repeat(np.arange(self.P), G)
+        return self.drift(w, p).reshape(self.P, G)
+
+    def refine(self, lo, hi, p, steps: int = GOLDEN_STEPS):
+        """Golden-section maximisation on brackets ``[lo, hi]`` (in log ω), all at once.
+
+        Returns
+        -------
+        (ndarray, ndarray)
+            Peak frequencies (rad/s) and values (s²), one per bracket.
+        """
+        a, b = np.log(np.asarray(lo, dtype=float)), np.log(np.asarray(hi, dtype=float))
+        p = np.asarray(p, dtype=int)
+        c = b - _GOLD * (b - a)
+        d = a + _GOLD * (b - a)
+        fc = self.drift(np.exp(c), p)
+        fd = self.drift(np.exp(d), p)
+        for _ in range(steps):
+            left = fc >= fd  # the maximum is in [a, d]
+            b = np.where(left, d, b)
+            a = np.where(left, a, c)
+            new = np.where(left, b - _GOLD * (b - a), a + _GOLD * (b - a))
+            fn = self.drift(np.exp(new), p)
+            c, d, fc, fd = (np.where(left, new, d), np.where(left, c, new),
+                            np.where(left, fn, fd), np.where(left, fc, fn))
+        best_c = fc >= fd
+        return np.exp(np.where(best_c, c, d)), np.where(best_c, fc, fd)
+
+    def peaks(self, values=None):
+        """Every refined local maximum: ``(problem, frequency rad/s, value s²)`` arrays.
+
+        The band's ends count as maxima when the grid rises towards them (a
+        static plateau at the low end); they are not refined beyond the band.
+        """
+        V = self.grid_values() if values is None else values
+        G = len(self.grid)
+        prob, idx = [], []
+        for k in range(self.P):
+            v = V[k]
+            inner = np.nonzero((v[1:-1] >= v[:-2]) & (v[1:-1] >= v[2:]) & ((v[1:-1] > v[:-2]) | (v[1:-1] > v[2:])))[0] + 1
+            prob.extend([k] * len(inner))
+            idx.extend(inner.tolist())
+        prob = np.array(prob, dtype=int)
+        idx = np.array(idx, dtype=int)
+        if len(idx):
+            w, f = self.refine(self.grid[idx - 1], self.grid[idx + 1], prob)
+        else:
+            w, f = np.zeros(0), np.zeros(0)
+        ends_p, ends_w, ends_f = [], [], []
+        for k in range(self.P):
+            for j in (0, G - 1):
+                ends_p.append(k)
+                ends_w.append(self.grid[j])
+                ends_f.append(V[k, j])
+        return (np.concatenate([prob, ends_p]).astype(int), np.concatenate([w, ends_w]),
+                np.concatenate([f, ends_f]))
+
+    def peak(self):
+        """``max_ω max_i |ΔH_i|`` per temperature (s²) and where (rad/s), shape (P,) each."""
+        V = self.grid_values()
+        if not np.all(np.isfinite(V)):
+            bad = ~np.all(np.isfinite(V), axis=1)
+        else:
+            bad = np.zeros(self.P, dtype=bool)
+        prob, w, f = self.peaks(V)
+        best = np.full(self.P, -np.inf)
+        where = np.full(self.P, np.nan)
+        for k, wk, fk in zip(prob, w, f):
+            if fk > best[k]:
+                best[k], where[k] = fk, wk
+        best[bad] = np.inf
+        return best, where
+
+
+def windowed_peaks(model, temperatures, model_at):
+    """Components of ``peak_drift_frf`` for the epigraph polish: the largest drift in windows around each peak.
+
+    The windows are those of ``model``: the band cut at the geometric
+    midpoints between its refined peaks (and the band's ends), at each
+    temperature.  The maximum over a design's windows is its H∞ norm; each
+    window's maximum is smooth in the design while its peak stays inside.
+
+    Parameters
+    ----------
+    model : Model
+        The design the windows are built around.
+    temperatures : sequence of float or None
+    model_at : callable
+        ``model_at(u) -> Model`` of a design.
+
+    Returns
+    -------
+    callable
+        ``u -> ndarray (P, K)`` (windows beyond a temperature's own count
+        repeat its first).
+    """
+    base = PeakFinder(model, temperatures)
+    prob, w, _ = base.peaks()
+    lo, hi = base.band
+    edges = []
+    for k in range(base.P):
+        ws = np.unique(w[prob == k])
+        edges.append(np.r_[lo, np.sqrt(ws[:-1] * ws[1:]), hi])
+    K = max(len(e) - 1 for e in edges)
+    grid = base.grid
+
+    def components(u):
+        finder = PeakFinder(model_at(u), temperatures, band=base.band)
+        V = finder.grid_values()
+        rows, blo, bhi, where, best = [], [], [], [], []
+        for k, e in enumerate(edges):
+            for j in range(len(e) - 1):
+                inside = np.nonzero((grid >= e[j]) & (grid <= e[j + 1]))[0]
+                if len(inside) == 0:
+                    inside = np.array([int(np.argmin(np.abs(np.log(grid / math.sqrt(e[j] * e[j + 1])))))])
+                i = inside[int(np.argmax(V[k, inside]))]
+                rows.append(k)
+                blo.append(max(e[j], grid[max(i - 1, 0)]))
+                bhi.append(min(e[j + 1], grid[min(i + 1, len(grid) - 1)]))
+                where.append((k, j))
+                best.append(V[k, i])
+        _, f = finder.refine(blo, bhi, rows)
+        out = np.full((finder.P, K), np.nan)
+        for (k, j), fk, g in zip(where, f, best):
+            out[k, j] = max(fk, g)
+        for k in range(finder.P):
+            out[k, len(edges[k]) - 1:] = out[k, 0]
+        return out
+
+    return components
+
+
+def default_band(model):
+    """``[ω₁/10, 3 ω_n]`` of the undamped structure, rad/s (the lowest 50 modes of a large one)."""
+    count = None if model.n <= 50 else 50
+    omega, _ = model.undamped_modes(count)
+    return float(omega[0]) / 10.0, 3.0 * float(omega[-1])
+
+
+def _peak_drift_frf_batched(model, temperatures):
+    return PeakFinder(model, temperatures).peak()[0]
+
+
+def peak_drift_frf(model, temperature=None) -> float:
+    """H∞ norm of the storey drifts: ``max_ω max_i |H_i(iω) − H_{i−1}(iω)|``, s² (m per m/s²).
+
+    ``H(ω) = −D(iω)⁻¹ M r`` is the response to unit harmonic ground
+    acceleration (eq. 16), ``H_0 = 0``; the structure's own drift pairs if it
+    names them.  ω over :func:`default_band`, found by :class:`PeakFinder`
+    (grid, then golden-section refinement of every local maximum).  Infinite
+    when ``D(iω)`` is singular on the band (an undamped mode).
+    """
+    return float(_peak_drift_frf_batched(model, [temperature])[0])
+
+
+def _modal(model, temperatures):
+    from ..modal import modes_at
+
+    return modes_at(model, temperatures, lowest=None if model.n <= 500 else 1)
+
+
+def sum_of_drifts(model, temperature=None) -> float:
+    """The paper's ``S_m(ω₁) = Σ_i |ΔH_i(iω₁)|`` (eq. 17), s², at the first damped natural frequency ω₁."""
+    return float(_modal(model, [temperature])[0].sum_of_drifts)
+
+
+def _sum_of_drifts_batched(model, temperatures):
+    return np.array([r.sum_of_drifts for r in _modal(model, temperatures)])
+
+
+class damping_objective:
+    """``f(model, T) = −γ_mode`` (dimensionless): minimising it maximises that mode's damping ratio.
+
+    Parameters
+    ----------
+    mode : int
+        1-based.  (A class, not a closure, so that it crosses process boundaries.)
+    """
+
+    def __init__(self, mode: int = 1):
+        self.mode = int(mode)
+        self.__doc__ = f"−γ_{self.mode}: minus the damping ratio of mode {self.mode} (dimensionless)."
+
+    def __call__(self, model, temperature=None):
+        return float(self.batched(model, [temperature])[0])
+
+    def batched(self, model, temperatures):
+        """One value per temperature, from one batch of continuations."""
+        if not 1 <= self.mode <= model.n:
+            raise InputError("mode", f"must lie in 1..{model.n}, got {self.mode}")
+        return np.array([-r.modes[self.mode - 1].damping_ratio for r in _modal(model, temperatures)])
+
+
+damping_ratio = damping_objective(1)
+
+
+def total_inertance(model, temperature=None) -> float:
+    """``Σ_g b1_g · m_g`` (kg): every inerter of every damper group (``m_g`` dampers in group g)."""
+    from ..parameters import named_parameters
+
+    total, found = 0.0, False
+    for group in model.dampers:
+        named = named_parameters(group.network)
+        if named is not None and "b1" in named[1]:
+            total += float(named[1]["b1"]) * len(group.placements)
+            found = True
+    if not found:
+        raise InputError("pareto", "total_inertance: no damper group has an inerter (b1)")
+    return total
+
+
+register_objective("peak_drift_frf", peak_drift_frf, units="s^2", batched=_peak_drift_frf_batched)
+register_objective("sum_of_drifts", sum_of_drifts, units="s^2", batched=_sum_of_drifts_batched)
+register_objective("damping_ratio", damping_ratio, units="", batched=damping_ratio.batched,
+                   description="−γ₁: minus the first mode's damping ratio (dimensionless), so that minimising "
+                               "it maximises the damping.")
+register_objective("total_inertance", total_inertance, units="kg", depends_on_temperature=False)

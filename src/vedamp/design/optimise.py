@@ -1,0 +1,328 @@
+"""The global optimum of a design objective over a temperature grid.
+
+Problem: find the design variables ``x`` (in their bounds, see
+:mod:`vedamp.design.variables`) minimising ``F(x) = A_T f(x, T)`` where ``f``
+is a registered objective (:mod:`vedamp.design.objectives`) and ``A_T`` the
+worst case (``max``) or the mean over the temperatures.
+
+Method, in two stages:
+
+1. **Global**: :func:`scipy.optimize.differential_evolution` on the unit cube
+   (log-scaled variables searched per decade), seeded, with the model's own
+   design among the initial population; its population may be evaluated on a
+   :class:`concurrent.futures.Executor` (``workers``), the same local
+   processes or Dask cluster the sweeps use.
+2. **Local polish**: the min–max problem is not smooth (the maximum switches
+   between temperatures, and, for ``peak_drift_frf``, between resonance
+   peaks — the optimum of a tuned damper has two equal peaks).  It is solved
+   in epigraph form with SLSQP::
+
+       minimise t   subject to   t ≥ c_j(x)  for every component j,   x in its bounds
+
+   where the components ``c_j`` are the objective at each temperature, and for
+   ``peak_drift_frf`` the largest drift within each frequency window around
+   each resonance peak of the starting design (so that ``max_j c_j`` is the
+   H∞ norm and each ``c_j`` is smooth while its peak stays in its window).
+   For ``mean`` the epigraph has one ``t_T`` per temperature and minimises
+   their mean.  The polished point is kept only when the objective evaluated
+   afresh (global frequency search) is lower.
+
+A design the solver cannot do (a :class:`~vedamp.errors.ConvergenceError`
+of the modes, an invalid parameter value) counts as infinitely bad; it never
+stops the search.
+
+Placement (``placement=K``): each choice of K storeys is optimised in turn
+(all of them when there are at most
+:data:`~vedamp.design.variables.MAX_ENUMERATED`), else greedily — storeys added
+one at a time, each the best given those chosen before.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import ConvergenceError, InputError
+from .objectives import aggregate as aggregate_values
+from .objectives import get_objective
+from .variables import apply, check_distinct, current_values
+
+__all__ = ["Problem", "optimise", "DESettings"]
+
+#: Objective value standing for a design that cannot be evaluated (finite, so that the population's statistics
+#: stay finite).
+PENALTY = 1e30
+
+
+class DESettings:
+    """Settings of the global stage (:func:`scipy.optimize.differential_evolution`).
+
+    Parameters
+    ----------
+    popsize : int
+        Population per variable (scipy's ``popsize``).
+    maxiter : int
+        Generations at most.
+    tol : float
+        Relative tolerance on the population's spread of objective values.
+    seed : int
+    polish : bool
+        Run the local epigraph polish.
+    """
+
+    def __init__(self, popsize: int = 12, maxiter: int = 150, tol: float = 1e-3, seed: int = 0,
+                 polish: bool = True):
+        self.popsize, self.maxiter, self.tol, self.seed, self.polish = popsize, maxiter, tol, seed, polish
+
+
+class Problem:
+    """The design problem as a picklable callable of the unit-cube coordinates ``u``.
+
+    Parameters
+    ----------
+    model : Model
+    variables : sequence of Variable
+    temperatures : sequence of float or None
+        °C.
+    objective : Objective
+    how : str
+        ``"worst"`` or ``"mean"``.
+    """
+
+    def __init__(self, model, variables, temperatures, objective, how: str = "worst"):
+        self.model = model
+        self.variables = tuple(variables)
+        self.temperatures = list(temperatures)
+        self.objective = objective
+        self.how = how
+
+    def model_at(self, u):
+        """The model with the design ``u`` (unit coordinates)."""
+        return apply(self.model, self.variables, [v.value(x) for v, x in zip(self.variables, u)])
+
+    def values(self, u) -> np.ndarray:
+        """The objective at each temperature (inf where the design cannot be evaluated)."""
+        try:
+            m = self.model_at(u)
+            out = self.objective.evaluate(m, self.temperatures)
+        except (ConvergenceError, InputError, np.linalg.LinAlgError, FloatingPointError):
+            return np.full(len(self.temperatures), math.inf)
+        return np.where(np.isfinite(out), out, math.inf)
+
+    def __call__(self, u) -> float:
+        with np.errstate(all="ignore"):
+            f = aggregate_values(self.values(u), self.how)
+        return f if math.isfinite(f) else PENALTY
+
+
+def _map_on(executor):
+    if executor is None:
+        return 1
+
+    def mapper(func, items):
+        items = list(items)
+        size = max(1, len(items) // (4 * getattr(executor, "_max_workers", 2) or 1))
+        return list(executor.map(func, items, chunksize=size))
+
+    return mapper
+
+
+def global_stage(problem: Problem, u0, settings: DESettings, executor=None, constraints=()):
+    """Differential evolution on the unit cube; the scipy result."""
+    from scipy.optimize import differential_evolution
+
+    d = len(problem.variables)
+    kwargs = dict(bounds=[(0.0, 1.0)] * d, popsize=settings.popsize, maxiter=settings.maxiter, tol=settings.tol,
+                  seed=settings.seed, polish=False, init="sobol" if d > 1 else "latinhypercube",
+                  updating="deferred" if executor is not None else "immediate", workers=_map_on(executor))
+    if constraints:
+        kwargs["constraints"] = constraints
+    if u0 is not None:
+        kwargs["x0"] = np.clip(u0, 0.0, 1.0)
+    return differential_evolution(problem, **kwargs)
+
+
+def _components(problem: Problem, u):
+    """A function ``u -> (P, K)`` of the components of the epigraph, built around the design ``u``."""
+    if problem.objective.name == "peak_drift_frf":
+        from .objectives import windowed_peaks
+
+        return windowed_peaks(problem.model_at(u), problem.temperatures, problem.model_at)
+    return lambda v: problem.values(v)[:, None]
+
+
+def polish(problem: Problem, u_start, f_start: float, extra_constraints=()):
+    """The epigraph SLSQP polish from ``u_start``; ``(u, f, evaluations, success)``.
+
+    The point found is returned only when :meth:`Problem.__call__` there is
+    below ``f_start`` (else ``u_start``).
+    """
+    from scipy.optimize import minimize
+
+    d = len(problem.variables)
+    try:
+        comp = _components(problem, u_start)
+        c0 = comp(u_start)
+    except (ConvergenceError, InputError, np.linalg.LinAlgError):
+        return u_start, f_start, 1, False
+    if not np.all(np.isfinite(c0)):
+        return u_start, f_start, 1, False
+    P, K = c0.shape
+    scale = max(abs(f_start), 1e-300)
+    cache = {}
+    count = [1]
+
+    def components(u):
+        key = tuple(np.round(u, 15))
+        if key not in cache:
+            count[0] += 1
+            try:
+                c = comp(np.clip(u, 0.0, 1.0))
+            except (ConvergenceError, InputError, np.linalg.LinAlgError):
+                c = np.full((P, K), PENALTY)
+            cache.clear()
+            cache[key] = np.where(np.isfinite(c), c, PENALTY) / scale
+        return cache[key]
+
+    worst = problem.how == "worst"
+    nt = 1 if worst else P
+    if worst:
+        t0 = [np.max(c0) / scale]
+        cons = [{"type": "ineq", "fun": lambda z: z[d] - components(z[:d]).ravel()}]
+        goal = lambda z: z[d]
+        ggoal = lambda z: np.r_[np.zeros(d), 1.0]
+    else:
+        t0 = list(np.max(c0, axis=1) / scale)
+        cons = [{"type": "ineq", "fun": lambda z: (z[d:, None] - components(z[:d])).ravel()}]
+        goal = lambda z: float(np.mean(z[d:]))
+        ggoal = lambda z: np.r_[np.zeros(d), np.full(P, 1.0 / P)]
+    for extra in extra_constraints:
+        cons.append({"type": "ineq", "fun": (lambda z, g=extra: g(z[:d]))})
+    z0 = np.r_[np.clip(u_start, 0, 1), t0]
+    bounds = [(0.0, 1.0)] * d + [(None, None)] * nt
+    with np.errstate(all="ignore"):
+        res = minimize(goal, z0, jac=ggoal, method="SLSQP", bounds=bounds, constraints=cons,
+                       options={"maxiter": 100, "ftol": 1e-10, "eps": 1e-6})
+    u = np.clip(res.x[:d], 0.0, 1.0)
+    f = problem(u)
+    count[0] += 1
+    if extra_constraints and not all(np.all(g(u) >= -1e-9) for g in extra_constraints):
+        return u_start, f_start, count[0], False
+    if f < f_start:
+        return u, f, count[0], bool(res.success)
+    return u_start, f_start, count[0], bool(res.success)
+
+
+def _run(problem: Problem, u0, settings: DESettings, executor):
+    """Global stage and polish of one problem: ``(u, f, evaluations, converged, message)``."""
+    if not problem.variables:
+        f = problem(np.zeros(0))
+        return np.zeros(0), f, 1, f < PENALTY, "no continuous variables"
+    res = global_stage(problem, u0, settings, executor)
+    u, f, n = np.asarray(res.x, dtype=float), float(res.fun), int(res.nfev)
+    converged = bool(res.success)
+    message = f"differential evolution: {res.message} ({res.nit} generations)"
+    if settings.polish and f < PENALTY:
+        u2, f2, n2, ok = polish(problem, u, f)
+        n += n2
+        message += f"; epigraph polish {'improved' if f2 < f else 'kept'} the objective ({f:.6g} -> {f2:.6g})"
+        u, f = u2, f2
+    return u, f, n, converged and f < PENALTY, message
+
+
+def optimise(model, variables, temperatures, objective: str = "peak_drift_frf", how: str = "worst", *,
+             placement: int | None = None, executor=None, settings: DESettings | None = None):
+    """The design minimising ``objective`` aggregated over ``temperatures``.
+
+    Parameters
+    ----------
+    model : Model
+        Its current values of the variables are the initial design (reported
+        for comparison, and put in the initial population).
+    variables : sequence of Variable
+        See :func:`~vedamp.design.variables.parse_variable`.
+    temperatures : sequence of float
+        °C.
+    objective : str
+        A name of :data:`~vedamp.design.objectives.OBJECTIVES`.
+    how : str
+        ``"worst"`` (max over the temperatures) or ``"mean"``.
+    placement : int, optional
+        Also choose which ``placement`` storeys of the shear frame get the
+        (single) damper group's dampers.
+    executor : concurrent.futures.Executor, optional
+        Evaluates the population of the global stage in parallel.
+    settings : DESettings, optional
+
+    Returns
+    -------
+    DesignResult
+    """
+    from .result import DesignResult
+    from .variables import current_storeys, placements, with_placement
+
+    settings = settings or DESettings()
+    variables = tuple(variables)
+    check_distinct(list(variables))
+    obj = get_objective(objective)
+    if how not in ("worst", "mean"):
+        raise InputError("aggregate", f"must be worst or mean, got {how!r}")
+    temps = [None if t is None else float(t) for t in temperatures]
+    if not temps:
+        raise InputError("temperature", "give at least one temperature")
+    if not variables and placement is None:
+        raise InputError("vary", "give at least one design variable (--vary PATH=LO:HI) or --placement K")
+    start = time.perf_counter()
+    initial = current_values(model, variables)
+    u_init = np.array([v.unit(initial[v.path]) for v in variables])
+    init_problem = Problem(model, (), temps, obj, how)
+    init_by_T = init_problem.values(np.zeros(0))
+    init_storeys = current_storeys(model) if placement is not None else None
+    evaluations = 1
+    if placement is None:
+        problem = Problem(model, variables, temps, obj, how)
+        u, f, n, converged, message = _run(problem, u_init, settings, executor)
+        evaluations += n
+        storeys = None
+        best_model = problem.model_at(u)
+    else:
+        choices = placements(model.n, placement)
+        results = []
+        if choices is not None:
+            for ch in choices:
+                problem = Problem(with_placement(model, ch), variables, temps, obj, how)
+                results.append((ch, problem, *_run(problem, u_init, settings, executor)))
+                evaluations += results[-1][4]
+            message = f"placement: all {len(choices)} choices of {placement} storeys of {model.n} optimised"
+        else:
+            chosen: tuple = ()
+            for _ in range(placement):
+                step = []
+                for i in range(1, model.n + 1):
+                    if i in chosen:
+                        continue
+                    ch = tuple(sorted(chosen + (i,)))
+                    problem = Problem(with_placement(model, ch), variables, temps, obj, how)
+                    step.append((ch, problem, *_run(problem, u_init, settings, executor)))
+                    evaluations += step[-1][4]
+                best = min(step, key=lambda r: r[3])
+                chosen = best[0]
+                results = [best]
+            message = f"placement: greedy choice of {placement} storeys of {model.n} (one storey at a time)"
+        ch, problem, u, f, n, converged, msg = min(results, key=lambda r: r[3])
+        message += f"; best {list(ch)}: {msg}"
+        storeys = ch
+        best_model = problem.model_at(u)
+    optimum = {v.path: float(v.value(x)) for v, x in zip(variables, u)}
+    by_T = Problem(best_model, (), temps, obj, how).values(np.zeros(0))
+    evaluations += 1
+    value = aggregate_values(by_T, how)
+    return DesignResult(objective_name=obj.name, units=obj.units, aggregate=how, variables=variables,
+                        temperatures=tuple(temps), optimum=optimum, value=value, by_temperature=by_T,
+                        initial=initial, initial_value=aggregate_values(init_by_T, how),
+                        initial_by_temperature=init_by_T, evaluations=evaluations,
+                        converged=bool(converged and math.isfinite(value)), message=message,
+                        placement=storeys, initial_placement=init_storeys,
+                        seconds=time.perf_counter() - start)

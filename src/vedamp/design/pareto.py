@@ -1,0 +1,99 @@
+"""Pareto fronts of two objectives by the ε-constraint method.
+
+A weighted sum ``w f1 + (1 − w) f2`` finds only the convex hull of a front;
+the ε-constraint method finds every point of a non-convex one too: for
+levels ``ε_1 < … < ε_N`` spanning the range of the second objective over the
+design box,
+
+    minimise F1(x)   subject to   F2(x) ≤ ε_k
+
+each solved like :func:`~vedamp.design.optimise.optimise` (differential
+evolution with the constraint, then the epigraph polish with it).  The
+second objective is aggregated like the first (``total_inertance`` does not
+depend on temperature).  Dominated points are dropped.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InputError
+from .objectives import get_objective
+from .optimise import PENALTY, DESettings, Problem, global_stage, polish
+from .variables import check_distinct
+
+__all__ = ["pareto_front"]
+
+
+def pareto_front(model, variables, temperatures, first: str, second: str, how: str = "worst", *,
+                 points: int = 6, executor=None, settings: DESettings | None = None):
+    """The Pareto front of ``first`` against ``second`` (both minimised).
+
+    Parameters
+    ----------
+    model, variables, temperatures, how, executor, settings
+        As for :func:`~vedamp.design.optimise.optimise`.
+    first, second : str
+        Objective names.
+    points : int
+        Levels ε of the second objective.
+
+    Returns
+    -------
+    ParetoResult
+    """
+    from scipy.optimize import NonlinearConstraint
+
+    from .result import ParetoResult
+
+    settings = settings or DESettings()
+    variables = tuple(variables)
+    if not variables:
+        raise InputError("vary", "a Pareto front needs design variables (--vary PATH=LO:HI)")
+    check_distinct(list(variables))
+    if first == second:
+        raise InputError("pareto", f"the second objective must differ from the first ({first})")
+    o1, o2 = get_objective(first), get_objective(second)
+    if points < 2:
+        raise InputError("points", f"must be at least 2, got {points}")
+    temps = [None if t is None else float(t) for t in temperatures]
+    p1 = Problem(model, variables, temps, o1, how)
+    p2 = Problem(model, variables, temps, o2, how)
+    evaluations = 0
+    # the range of the second objective: its minimum over the box, and its value at the first's optimum
+    r2 = global_stage(p2, None, settings, executor)
+    evaluations += int(r2.nfev)
+    lo2 = float(r2.fun)
+    r1 = global_stage(p1, None, settings, executor)
+    evaluations += int(r1.nfev)
+    u1, f1 = np.asarray(r1.x), float(r1.fun)
+    if settings.polish and f1 < PENALTY:
+        u1, f1, n, _ = polish(p1, u1, f1)
+        evaluations += n
+    hi2 = p2(u1)
+    if not (math.isfinite(lo2) and lo2 < PENALTY and hi2 < PENALTY):
+        raise InputError("pareto", "the objectives cannot be evaluated over the design box")
+    found = [(u1, f1, hi2, hi2)]
+    if hi2 > lo2 * (1 + 1e-9):
+        for eps in np.linspace(lo2, hi2, points)[:-1]:
+            level = eps * (1 + 1e-9) + 1e-300
+            con = NonlinearConstraint(lambda u, p=p2: p(u), -np.inf, level)
+            res = global_stage(p1, None, settings, executor, constraints=(con,))
+            evaluations += int(res.nfev)
+            u, f = np.asarray(res.x), float(res.fun)
+            if p2(u) > level or f >= PENALTY:
+                continue
+            if settings.polish:
+                u, f, n, _ = polish(p1, u, f, extra_constraints=(lambda v, p=p2, e=level: (e - p(v)) / abs(e),))
+                evaluations += n
+            found.append((u, f, p2(u), eps))
+    front = []
+    for u, f, g, eps in found:
+        dominated = any((f2 <= f and g2 <= g) and (f2 < f or g2 < g) for _, f2, g2, _ in found)
+        if not dominated:
+            front.append({"design": {v.path: float(v.value(x)) for v, x in zip(variables, u)},
+                          first: float(f), second: float(g), "epsilon": float(eps)})
+    front.sort(key=lambda p: p[second])
+    return ParetoResult(first, second, (o1.units, o2.units), how, variables, front, evaluations, tuple(temps))

@@ -1,0 +1,259 @@
+"""Results of a design: the optimum with its objective at each temperature, and Pareto fronts."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..results import Result, strict_json
+
+__all__ = ["DesignResult", "ParetoResult"]
+
+
+def _unit(units: str) -> str:
+    return f" [{units}]" if units else ""
+
+
+@dataclass(frozen=True, repr=False)
+class DesignResult(Result):
+    """The optimum design, the initial one for comparison, and how the search went.
+
+    Attributes
+    ----------
+    objective_name, units, aggregate : str
+        The objective (a name of :data:`~vedamp.design.objectives.OBJECTIVES`),
+        the units of its value, ``"worst"`` or ``"mean"``.
+    variables : tuple of Variable
+    temperatures : tuple of float
+        °C.
+    optimum : dict
+        ``{path: value}`` (SI units).
+    value : float
+        The aggregated objective at the optimum.
+    by_temperature : ndarray, shape (T,)
+        The objective at each temperature, at the optimum.
+    initial, initial_value, initial_by_temperature
+        The same for the model's own design.
+    evaluations : int
+        Designs evaluated (each at every temperature).
+    converged : bool
+        The global stage met its tolerance and the optimum has a finite objective.
+    message : str
+        How the stages ended.
+    placement, initial_placement : tuple of int or None
+        The storeys of the damper group (with ``placement``).
+    seconds : float
+        Wall time of the search.
+    """
+
+    objective_name: str
+    units: str
+    aggregate: str
+    variables: tuple
+    temperatures: tuple
+    optimum: dict
+    value: float
+    by_temperature: np.ndarray
+    initial: dict
+    initial_value: float
+    initial_by_temperature: np.ndarray
+    evaluations: int
+    converged: bool
+    message: str = ""
+    placement: tuple | None = None
+    initial_placement: tuple | None = None
+    seconds: float = math.nan
+
+    def to_dict(self) -> dict:
+        """The JSON of ``vedamp design --format json``.
+
+        ``{"optimum": {PATH: value}, "objective": x, "by_temperature": [{"temperature": T, "objective": x}],
+        "initial": {"design": {PATH: value}, "objective": x, "by_temperature": [...]}, "evaluations": n,
+        "converged": bool}``, and also ``"objective_name"``, ``"aggregate"``, ``"units"``, ``"variables"``
+        (path, low, high, scale), ``"message"``, and with a placement ``"placement"`` /
+        ``"initial"["placement"]`` (storeys, 1-based).  Non-finite numbers are ``null``.
+        """
+        def rows(values):
+            return [{"temperature": t, "objective": float(v)} for t, v in zip(self.temperatures, values)]
+
+        out = {"optimum": dict(self.optimum), "objective": float(self.value),
+               "by_temperature": rows(self.by_temperature),
+               "initial": {"design": dict(self.initial), "objective": float(self.initial_value),
+                           "by_temperature": rows(self.initial_by_temperature)},
+               "evaluations": int(self.evaluations), "converged": bool(self.converged),
+               "objective_name": self.objective_name, "aggregate": self.aggregate, "units": self.units,
+               "variables": [{"path": v.path, "low": v.low, "high": v.high, "scale": "log" if v.log else "linear"}
+                             for v in self.variables],
+               "message": self.message}
+        if self.placement is not None:
+            out["placement"] = list(self.placement)
+            out["initial"]["placement"] = list(self.initial_placement or ())
+        return out
+
+    def to_json(self, **kwargs) -> str:
+        """:meth:`to_dict` as strict JSON (no NaN or Infinity)."""
+        return strict_json(self.to_dict(), **kwargs)
+
+    def table_columns(self) -> list[str]:
+        """``temperature, initial, optimum`` (the objective at each temperature)."""
+        return ["temperature", "initial", "optimum"]
+
+    def table_rows(self) -> list:
+        """One row per temperature."""
+        return [[t, float(a), float(b)] for t, a, b in zip(self.temperatures, self.initial_by_temperature,
+                                                           self.by_temperature)]
+
+    def summary(self) -> str:
+        """``peak_drift_frf (worst over 9 temperatures): 0.75 s^2 at dampers[1].k0 = ... (initial 7.1)``."""
+        design = ", ".join(f"{k} = {v:.6g}" for k, v in self.optimum.items())
+        if self.placement is not None:
+            design = (design + ", " if design else "") + f"storeys {list(self.placement)}"
+        return (f"{self.objective_name} ({self.aggregate} over {len(self.temperatures)} temperatures): "
+                f"{self.value:.6g}{' ' + self.units if self.units else ''} at {design} "
+                f"(initial design {self.initial_value:.6g}); {self.evaluations} evaluations"
+                f"{'' if self.converged else ', NOT converged'}")
+
+    def table(self) -> str:
+        """A table for people: the designs, then the objective at each temperature."""
+        u = _unit(self.units)
+        lines = [f"Objective: {self.objective_name}{u}, {self.aggregate} over {len(self.temperatures)} temperatures",
+                 f"{'parameter':<28} {'initial':>14} {'optimum':>14}  bounds"]
+        for v in self.variables:
+            lines.append(f"{v.path:<28} {self.initial[v.path]:>14.6g} {self.optimum[v.path]:>14.6g}  "
+                         f"{v.low:g}..{v.high:g} ({'log' if v.log else 'linear'})")
+        if self.placement is not None:
+            lines.append(f"{'storeys':<28} {str(list(self.initial_placement or ())):>14} "
+                         f"{str(list(self.placement)):>14}")
+        lines.append(f"{'objective':<28} {self.initial_value:>14.6g} {self.value:>14.6g}")
+        lines.append("")
+        lines.append(f"{'T [°C]':>8} {'initial':>14} {'optimum':>14}")
+        for t, a, b in self.table_rows():
+            lines.append(f"{'ref' if t is None else format(t, 'g'):>8} {a:>14.6g} {b:>14.6g}")
+        lines.append(f"{self.evaluations} evaluations, {'converged' if self.converged else 'NOT converged'}: "
+                     f"{self.message}")
+        return "\n".join(lines)
+
+    def __str__(self):
+        return self.table()
+
+    def plot(self, path=None, title=None, reference=None):
+        """The objective against temperature for the initial design and the optimum.
+
+        Parameters
+        ----------
+        path : str, optional
+        title : str, optional
+        reference : (label, values), optional
+            Another design's values at :attr:`temperatures` to draw as well.
+        """
+        from ..plotting import pyplot, save_figure
+
+        plt = pyplot()
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        T = np.asarray(self.temperatures, dtype=float)
+        ax.plot(T, self.initial_by_temperature, "o--", color="0.45",
+                label="initial: " + _design_text(self.initial, self.initial_placement))
+        if reference is not None:
+            ax.plot(T, reference[1], "s:", label=reference[0])
+        ax.plot(T, self.by_temperature, "o-", color="C3",
+                label="optimum: " + _design_text(self.optimum, self.placement))
+        ax.set_xlabel("temperature [°C]")
+        ax.set_ylabel(f"{self.objective_name}{_unit(self.units)}")
+        ax.set_title(title or f"{self.objective_name} against temperature ({self.aggregate}-case design)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        if path is not None:
+            save_figure(fig, path)
+        return fig
+
+
+def _design_text(values: dict, storeys=None) -> str:
+    parts = [f"{k.split('.')[-1]} = {v:.3g}" for k, v in values.items()]
+    if storeys is not None:
+        parts.append(f"storeys {list(storeys)}")
+    return ", ".join(parts) or "model as given"
+
+
+@dataclass(frozen=True, repr=False)
+class ParetoResult(Result):
+    """A Pareto front of two objectives, by the ε-constraint method.
+
+    Attributes
+    ----------
+    first, second : str
+        Objective names (the first aggregated over the temperatures).
+    units : (str, str)
+    aggregate : str
+    variables : tuple of Variable
+    points : list of dict
+        Non-dominated designs, ascending in the second objective: each
+        ``{"design": {path: value}, first: f1, second: f2, "epsilon": ε}``.
+    evaluations : int
+    """
+
+    first: str
+    second: str
+    units: tuple
+    aggregate: str
+    variables: tuple
+    points: list
+    evaluations: int
+    temperatures: tuple = ()
+
+    def to_dict(self) -> dict:
+        """``{"objectives": [first, second], "aggregate": ..., "front": [...points], "evaluations": n}``."""
+        return {"objectives": [self.first, self.second], "units": list(self.units), "aggregate": self.aggregate,
+                "temperatures": list(self.temperatures), "front": [dict(p) for p in self.points],
+                "evaluations": int(self.evaluations)}
+
+    def table_columns(self) -> list[str]:
+        """The second objective, the first, then the design's paths."""
+        return [self.second, self.first] + [v.path for v in self.variables]
+
+    def table_rows(self) -> list:
+        """One row per point of the front."""
+        return [[p[self.second], p[self.first]] + [p["design"][v.path] for v in self.variables] for p in self.points]
+
+    def summary(self) -> str:
+        """``5 points: total_inertance 1500 … 15000 kg, peak_drift_frf 2.1 … 0.7 s^2``."""
+        if not self.points:
+            return "empty front"
+        a = [p[self.second] for p in self.points]
+        b = [p[self.first] for p in self.points]
+        return (f"{len(self.points)} points: {self.second} {min(a):.4g} … {max(a):.4g} {self.units[1]}, "
+                f"{self.first} {max(b):.4g} … {min(b):.4g} {self.units[0]}")
+
+    def table(self) -> str:
+        """A table for people."""
+        cols = self.table_columns()
+        lines = [f"Pareto front ({self.aggregate} {self.first} against {self.second}, ε-constraint)",
+                 "  ".join(f"{c:>18}" for c in cols)]
+        for row in self.table_rows():
+            lines.append("  ".join(f"{v:>18.6g}" for v in row))
+        lines.append(f"{self.evaluations} evaluations")
+        return "\n".join(lines)
+
+    def __str__(self):
+        return self.table()
+
+    def plot(self, path=None, title=None):
+        """The front: the first objective against the second."""
+        from ..plotting import pyplot, save_figure
+
+        plt = pyplot()
+        fig, ax = plt.subplots(figsize=(6.0, 4.2))
+        x = [p[self.second] for p in self.points]
+        y = [p[self.first] for p in self.points]
+        ax.plot(x, y, "o-", color="C0", label="non-dominated designs")
+        ax.set_xlabel(f"{self.second}{_unit(self.units[1])}")
+        ax.set_ylabel(f"{self.aggregate} {self.first}{_unit(self.units[0])}")
+        ax.set_title(title or f"Pareto front: {self.first} against {self.second}")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        if path is not None:
+            save_figure(fig, path)
+        return fig
