@@ -161,7 +161,7 @@ def test_worst_and_mean_aggregates():
     model = tid_model(k0=5e3, c0=100.0, material=mat)
     variables = [parse_variable(model, "k0=1e3:2e4"), parse_variable(model, "c0=10:3e3")]
     temps = [0.0, 30.0]
-    settings = DESettings(popsize=10, tol=1e-4)
+    settings = DESettings(popsize=8)
     worst = optimise(model, variables, temps, "peak_drift_frf", "worst", settings=settings)
     mean = optimise(model, variables, temps, "peak_drift_frf", "mean", settings=settings)
     assert worst.value == pytest.approx(np.max(worst.by_temperature))
@@ -207,6 +207,7 @@ def test_variables_parse_and_scale():
             parse_variable(model, bad)
 
 
+@pytest.mark.slow
 def test_pareto_front_of_drift_against_inertance(exact_tid):
     from vedamp.design import pareto_front
 

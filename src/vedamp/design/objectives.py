@@ -9,7 +9,7 @@ is better) with its formula and units; :data:`OBJECTIVES` maps names to
     ``ΔH_i = H_i − H_{i−1}``, ``H(ω) = −D(iω)⁻¹ M r`` (m per m/s² of ground
     acceleration).  Found by :class:`PeakFinder`: a global search over a
     log-spaced grid of the band, then every local maximum of the grid refined
-    by golden-section search between its neighbours (a grid alone misses
+    by a vectorised bracket search between its neighbours (a grid alone misses
     sharp peaks).
 ``sum_of_drifts`` (s²)
     The paper's ``S_m(ω₁) = Σ_i |ΔH_i(iω₁)|`` at the first damped natural
@@ -181,9 +181,10 @@ def aggregate(values, how: str) -> float:
 
 # -- peak_drift_frf ------------------------------------------------------------------------------------------
 
-#: Golden-section iterations refining each local maximum of the grid (bracket shrinks by 0.618 each).
-GOLDEN_STEPS = 40
-_GOLD = (math.sqrt(5.0) - 1.0) / 2.0
+#: Stages refining each local maximum of the grid; each shrinks its bracket to a quarter (8: to 1.5e-5 of it).
+REFINE_STAGES = 8
+#: Points per bracket and stage.
+REFINE_POINTS = 9
 
 
 class PeakFinder:
@@ -210,8 +211,8 @@ class PeakFinder:
     Notes
     -----
     The global search is the grid; each local maximum of the grid (the
-    largest drift over the storeys) is refined by golden-section search on
-    the bracket of its two neighbours, which converges to the peak when the
+    largest drift over the storeys) is refined by nested sub-grids (then a
+    parabola) on the bracket of its two neighbours, which converges to the peak when the
     response is unimodal there.  Two peaks closer than one grid spacing count
     as one.
     """
@@ -278,30 +279,50 @@ class PeakFinder:
         p = np.repeat(np.arange(self.P), G)
         return self.drift(w, p).reshape(self.P, G)
 
-    def refine(self, lo, hi, p, steps: int = GOLDEN_STEPS):
-        """Golden-section maximisation on brackets ``[lo, hi]`` (in log ω), all at once.
+    def refine(self, lo, hi, p, stages: int = REFINE_STAGES):
+        """Maximise the drift on brackets ``[lo, hi]`` (in log ω), all at once.
+
+        Each stage evaluates :data:`REFINE_POINTS` equally spaced points of
+        every bracket (one batch) and keeps the two intervals around the
+        largest, a quarter of the bracket; the last three points give a
+        parabola whose vertex is evaluated too.  The largest value seen is
+        returned: never below the bracket's samples.
 
         Returns
         -------
         (ndarray, ndarray)
             Peak frequencies (rad/s) and values (s²), one per bracket.
         """
-        a, b = np.log(np.asarray(lo, dtype=float)), np.log(np.asarray(hi, dtype=float))
+        a = np.log(np.asarray(lo, dtype=float))
+        b = np.log(np.asarray(hi, dtype=float))
         p = np.asarray(p, dtype=int)
-        c = b - _GOLD * (b - a)
-        d = a + _GOLD * (b - a)
-        fc = self.drift(np.exp(c), p)
-        fd = self.drift(np.exp(d), p)
-        for _ in range(steps):
-            left = fc >= fd  # the maximum is in [a, d]
-            b = np.where(left, d, b)
-            a = np.where(left, a, c)
-            new = np.where(left, b - _GOLD * (b - a), a + _GOLD * (b - a))
-            fn = self.drift(np.exp(new), p)
-            c, d, fc, fd = (np.where(left, new, d), np.where(left, c, new),
-                            np.where(left, fn, fd), np.where(left, fc, fn))
-        best_c = fc >= fd
-        return np.exp(np.where(best_c, c, d)), np.where(best_c, fc, fd)
+        C = a.size
+        if C == 0:
+            return np.zeros(0), np.zeros(0)
+        t = np.linspace(0.0, 1.0, REFINE_POINTS)
+        best_x, best_f = a.copy(), np.full(C, -np.inf)
+        rows = np.arange(C)
+        P = np.repeat(p[:, None], REFINE_POINTS, axis=1)
+        for _ in range(stages):
+            x = a[:, None] + (b - a)[:, None] * t[None, :]
+            f = self.drift(np.exp(x), P)
+            i = np.argmax(f, axis=1)
+            better = f[rows, i] > best_f
+            best_x = np.where(better, x[rows, i], best_x)
+            best_f = np.where(better, f[rows, i], best_f)
+            j = np.clip(i, 1, REFINE_POINTS - 2)
+            x0, x1, x2 = x[rows, j - 1], x[rows, j], x[rows, j + 1]
+            f0, f1, f2 = f[rows, j - 1], f[rows, j], f[rows, j + 1]
+            a, b = x0, x2
+        # the vertex of the parabola through the last three points
+        with np.errstate(all="ignore"):
+            den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0)
+            num = (x1 - x0) ** 2 * (f1 - f2) - (x1 - x2) ** 2 * (f1 - f0)
+            v = x1 - 0.5 * num / den
+        v = np.where(np.isfinite(v), np.clip(v, x0, x2), x1)
+        fv = self.drift(np.exp(v), p)
+        better = fv > best_f
+        return np.exp(np.where(better, v, best_x)), np.where(better, fv, best_f)
 
     def peaks(self, values=None):
         """Every refined local maximum: ``(problem, frequency rad/s, value s²)`` arrays.
@@ -424,7 +445,7 @@ def peak_drift_frf(model, temperature=None) -> float:
     ``H(ω) = −D(iω)⁻¹ M r`` is the response to unit harmonic ground
     acceleration (eq. 16), ``H_0 = 0``; the structure's own drift pairs if it
     names them.  ω over :func:`default_band`, found by :class:`PeakFinder`
-    (grid, then golden-section refinement of every local maximum).  Infinite
+    (grid, then refinement of every local maximum).  Infinite
     when ``D(iω)`` is singular on the band (an undamped mode).
     """
     return float(_peak_drift_frf_batched(model, [temperature])[0])
