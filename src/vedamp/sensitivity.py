@@ -17,7 +17,7 @@ out: ``yᴴ T = 0`` and ``T x = 0`` at ``λ``.  ``∂T/∂p`` is a central diffe
 of the assembled matrix ``T(λ; p)`` in ``p`` (relative step 1e-6: error
 about 1e-10) — only the matrix is differenced, the eigenvalue's derivative is
 the formula.  From ``ds``: ``dω = Re(s̄ ds)/|s|`` and
-``dγ = −(Re ds − γ dω)/|s|`` (``ω = |s|``, ``γ = −Re s/|s|``).
+``dγ = −(Re ds + γ dω)/|s|`` (``ω = |s|``, ``γ = −Re s/|s|``).
 
 **Drifts.**  ``H = −D(iω)⁻¹ M r`` gives ``dH/dp = −D⁻¹ (∂D/∂p) H`` and, for a
 drift ``ΔH = H_j − H_i``, ``d|ΔH|/dp = Re(conj(ΔH) dΔH/dp) / |ΔH|``, with
@@ -117,9 +117,9 @@ class EigenvalueSensitivity(Result):
 
     @property
     def d_damping_ratio(self) -> np.ndarray:
-        """``dγ/dp = −(Re dλ − γ dω)/|λ|``, shape (modes, parameters)."""
+        """``dγ/dp = −(Re dλ + γ dω)/|λ|``, shape (modes, parameters)."""
         s = self.eigenvalues[:, None]
-        return -(self.derivative.real - self.damping_ratio[:, None] * self.d_omega) / np.abs(s)
+        return -(self.derivative.real + self.damping_ratio[:, None] * self.d_omega) / np.abs(s)
 
     def table_columns(self) -> list[str]:
         """``temperature, mode, parameter, value, dlambda_re, dlambda_im, domega, ddamping_ratio``."""
