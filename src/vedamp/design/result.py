@@ -161,6 +161,10 @@ class DesignResult(Result):
                 label="optimum: " + _design_text(self.optimum, self.placement))
         ax.set_xlabel("temperature [°C]")
         ax.set_ylabel(f"{self.objective_name}{_unit(self.units)}")
+        drawn = np.concatenate([self.initial_by_temperature, self.by_temperature])
+        drawn = drawn[np.isfinite(drawn)]
+        if len(drawn) and drawn.min() > 0 and drawn.max() / drawn.min() > 20:
+            ax.set_yscale("log")
         ax.set_title(title or f"{self.objective_name} against temperature ({self.aggregate}-case design)")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
