@@ -97,3 +97,23 @@ def test_peak_derivative_is_the_drift_derivative_at_the_peak():
     fd = (peak_drift_frf(with_parameter(model, "k0", 4e5 + h), 20.0)
           - peak_drift_frf(with_parameter(model, "k0", 4e5 - h), 20.0)) / (2 * h)
     assert result.derivative[0, storey, 0] == pytest.approx(fd, rel=1e-4)
+
+
+def test_polish_gradients_against_finite_differences():
+    """The epigraph's constraint gradients (drift sensitivities at each window's peak) against differences."""
+    from vedamp.design import get_objective, parse_variable
+    from vedamp.design.objectives import windowed_peaks
+    from vedamp.design.optimise import Problem
+
+    model = frame_with("KsB", 1.0)
+    variables = [parse_variable(model, "dampers[1].k0=5e4:5e6"), parse_variable(model, "dampers[1].c0=1e3:2e5")]
+    problem = Problem(model, variables, [0.0, 40.0], get_objective("peak_drift_frf"))
+    u = np.array([0.3, 0.4])
+    comp = windowed_peaks(problem.model_at(u), problem.temperatures, problem.model_at)
+    J = comp.jacobian(u, variables)
+    h = 1e-6
+    for j in range(2):
+        e = np.zeros(2)
+        e[j] = h
+        fd = (comp(u + e) - comp(u - e)) / (2 * h)
+        np.testing.assert_allclose(J[:, :, j], fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max())

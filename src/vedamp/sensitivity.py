@@ -37,7 +37,7 @@ from .errors import InputError
 from .results import Result
 
 __all__ = ["EigenvalueSensitivity", "DriftSensitivity", "eigenvalue_sensitivities", "drift_sensitivities",
-           "parameter_derivative"]
+           "drift_gradients", "parameter_derivative"]
 
 #: Relative step of the central difference of the assembled matrix in a parameter.
 RELATIVE_STEP = 1e-6
@@ -323,3 +323,49 @@ def drift_sensitivities(model, omega, temperature=None, parameters=()) -> DriftS
         with np.errstate(invalid="ignore", divide="ignore"):
             out[:, :, k] = np.where(mag > 0, (np.conj(dH0) * dd).real / mag, 0.0)
     return DriftSensitivity(T, w, tuple(paths), mag, out)
+
+
+def drift_gradients(model, omega, temperatures, parameters) -> np.ndarray:
+    """``d max_i |ΔH_i(iω_b)| / dp`` at points ``(ω_b, T_b)``: the largest drift's derivative at each point.
+
+    Parameters
+    ----------
+    model : Model
+        Dense.
+    omega : array_like, shape (B,)
+        rad/s.
+    temperatures : sequence of float or None, length B
+        °C, one per point (all None: every material at its reference temperature).
+    parameters : sequence of str
+
+    Returns
+    -------
+    ndarray, shape (B, len(parameters))
+    """
+    from .assembly import dynamic_stiffness
+    from .modal import at_reference
+
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    temps = list(temperatures)
+    if all(t is None for t in temps):
+        model, T = at_reference(model, temps), None
+    else:
+        T = np.asarray(temps, dtype=float)
+    paths, values = _steps(model, parameters)
+    st = model.structure
+    s = 1j * w
+    D = dynamic_stiffness(model, s, T)
+    rhs = -(st.mass @ st.ground_influence).astype(complex)
+    H = np.linalg.solve(D, np.broadcast_to(rhs, (len(w), model.n))[..., None])[..., 0]
+    dH0 = complex_drifts(H, st.drift_pairs)
+    i = np.argmax(np.abs(dH0), axis=1)
+    rows = np.arange(len(w))
+    top = dH0[rows, i]
+    out = np.zeros((len(w), len(paths)))
+    for k, (path, value) in enumerate(zip(paths, values)):
+        dD = parameter_derivative(model, path, value, lambda m: dynamic_stiffness(m, s, T))
+        dH = -np.linalg.solve(D, np.einsum("bij,bj->bi", dD, H)[..., None])[..., 0]
+        dd = complex_drifts(dH, st.drift_pairs)[rows, i]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[:, k] = np.where(np.abs(top) > 0, (np.conj(top) * dd).real / np.abs(top), 0.0)
+    return out

@@ -370,13 +370,15 @@ class PeakFinder:
         return best, where
 
 
-def windowed_peaks(model, temperatures, model_at):
+class windowed_peaks:
     """Components of ``peak_drift_frf`` for the epigraph polish: the largest drift in windows around each peak.
 
     The windows are those of ``model``: the band cut at the geometric
     midpoints between its refined peaks (and the band's ends), at each
     temperature.  The maximum over a design's windows is its H∞ norm; each
-    window's maximum is smooth in the design while its peak stays inside.
+    window's maximum is smooth in the design while its peak stays inside,
+    and its gradient is that of the drift at the peak's fixed frequency
+    (the envelope theorem), from :func:`vedamp.sensitivity.drift_gradients`.
 
     Parameters
     ----------
@@ -386,27 +388,35 @@ def windowed_peaks(model, temperatures, model_at):
     model_at : callable
         ``model_at(u) -> Model`` of a design.
 
-    Returns
-    -------
-    callable
-        ``u -> ndarray (P, K)`` (windows beyond a temperature's own count
-        repeat its first).
+    Calling it with a design ``u`` gives an array (P, K) (windows beyond a
+    temperature's own count repeat its first); :meth:`jacobian` its
+    derivatives in the design variables.
     """
-    base = PeakFinder(model, temperatures)
-    prob, w, _ = base.peaks()
-    lo, hi = base.band
-    edges = []
-    for k in range(base.P):
-        ws = np.unique(w[prob == k])
-        edges.append(np.r_[lo, np.sqrt(ws[:-1] * ws[1:]), hi])
-    K = max(len(e) - 1 for e in edges)
-    grid = base.grid
 
-    def components(u):
-        finder = PeakFinder(model_at(u), temperatures, band=base.band)
+    def __init__(self, model, temperatures, model_at):
+        base = PeakFinder(model, temperatures)
+        prob, w, _ = base.peaks()
+        lo, hi = base.band
+        self.edges = []
+        for k in range(base.P):
+            ws = np.unique(w[prob == k])
+            self.edges.append(np.r_[lo, np.sqrt(ws[:-1] * ws[1:]), hi])
+        self.K = max(len(e) - 1 for e in self.edges)
+        self.band = base.band
+        self.grid = base.grid
+        self.temperatures = list(temperatures)
+        self.model_at = model_at
+        self._last = None
+
+    def _solve(self, u):
+        key = tuple(np.asarray(u, dtype=float).tolist())
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        grid = self.grid
+        finder = PeakFinder(self.model_at(u), self.temperatures, band=self.band)
         V = finder.grid_values()
-        rows, blo, bhi, where, best = [], [], [], [], []
-        for k, e in enumerate(edges):
+        rows, blo, bhi, where = [], [], [], []
+        for k, e in enumerate(self.edges):
             for j in range(len(e) - 1):
                 inside = np.nonzero((grid >= e[j]) & (grid <= e[j + 1]))[0]
                 if len(inside) == 0:
@@ -416,16 +426,30 @@ def windowed_peaks(model, temperatures, model_at):
                 blo.append(max(e[j], grid[max(i - 1, 0)]))
                 bhi.append(min(e[j + 1], grid[min(i + 1, len(grid) - 1)]))
                 where.append((k, j))
-                best.append(V[k, i])
-        _, f = finder.refine(blo, bhi, rows)
-        out = np.full((finder.P, K), np.nan)
-        for (k, j), fk, g in zip(where, f, best):
-            out[k, j] = max(fk, g)
+        omega, f = finder.refine(blo, bhi, rows)
+        out = np.full((finder.P, self.K), np.nan)
+        index = np.zeros((finder.P, self.K), dtype=int)
+        for c, ((k, j), fk) in enumerate(zip(where, f)):
+            out[k, j], index[k, j] = fk, c
         for k in range(finder.P):
-            out[k, len(edges[k]) - 1:] = out[k, 0]
-        return out
+            n = len(self.edges[k]) - 1
+            out[k, n:], index[k, n:] = out[k, 0], index[k, 0]
+        solved = (out, index, np.asarray(omega), np.asarray(rows))
+        self._last = (key, solved)
+        return solved
 
-    return components
+    def __call__(self, u) -> np.ndarray:
+        return self._solve(u)[0]
+
+    def jacobian(self, u, variables) -> np.ndarray:
+        """``∂c/∂u``, shape (P, K, len(u)): the drift's derivative at each window's peak frequency."""
+        from ..sensitivity import drift_gradients
+
+        out, index, omega, rows = self._solve(u)
+        temps = [self.temperatures[k] for k in rows]
+        grads = drift_gradients(self.model_at(u), omega, temps, [v.path for v in variables])  # (C, d)
+        scale = np.array([v.dvalue_du(x) for v, x in zip(variables, u)])
+        return grads[index] * scale[None, None, :]
 
 
 def default_band(model):

@@ -156,8 +156,11 @@ def _components(problem: Problem, u):
 def polish(problem: Problem, u_start, f_start: float, extra_constraints=()):
     """The epigraph SLSQP polish from ``u_start``; ``(u, f, evaluations, success)``.
 
-    The point found is returned only when :meth:`Problem.__call__` there is
-    below ``f_start`` (else ``u_start``).
+    For ``peak_drift_frf`` the constraints' gradients are the drift
+    sensitivities at each window's peak (:mod:`vedamp.sensitivity`, the
+    envelope theorem); for the other objectives SLSQP differences them.  The
+    point found is returned only when :meth:`Problem.__call__` there is below
+    ``f_start`` (else ``u_start``).
     """
     from scipy.optimize import minimize
 
@@ -171,33 +174,44 @@ def polish(problem: Problem, u_start, f_start: float, extra_constraints=()):
         return u_start, f_start, 1, False
     P, K = c0.shape
     scale = max(abs(f_start), 1e-300)
-    cache = {}
     count = [1]
+    failed = [False]
 
     def components(u):
-        key = tuple(np.round(u, 15))
-        if key not in cache:
-            count[0] += 1
-            try:
-                c = comp(np.clip(u, 0.0, 1.0))
-            except (ConvergenceError, InputError, np.linalg.LinAlgError):
-                c = np.full((P, K), PENALTY)
-            cache.clear()
-            cache[key] = np.where(np.isfinite(c), c, PENALTY) / scale
-        return cache[key]
+        count[0] += 1
+        try:
+            c = comp(np.clip(u, 0.0, 1.0))
+        except (ConvergenceError, InputError, np.linalg.LinAlgError):
+            failed[0] = True
+            c = np.full((P, K), PENALTY)
+        return np.where(np.isfinite(c), c, PENALTY) / scale
+
+    exact = getattr(comp, "jacobian", None)
+
+    def jacobian(u):  # (P*K, d)
+        try:
+            J = exact(np.clip(u, 0.0, 1.0), problem.variables)
+        except (ConvergenceError, InputError, np.linalg.LinAlgError):
+            J = np.zeros((P, K, d))
+        return np.where(np.isfinite(J), J, 0.0).reshape(P * K, d) / scale
 
     worst = problem.how == "worst"
     nt = 1 if worst else P
     if worst:
         t0 = [np.max(c0) / scale]
-        cons = [{"type": "ineq", "fun": lambda z: z[d] - components(z[:d]).ravel()}]
+        con = {"type": "ineq", "fun": lambda z: z[d] - components(z[:d]).ravel()}
+        if exact is not None:
+            con["jac"] = lambda z: np.hstack([-jacobian(z[:d]), np.ones((P * K, 1))])
         goal = lambda z: z[d]
         ggoal = lambda z: np.r_[np.zeros(d), 1.0]
     else:
         t0 = list(np.max(c0, axis=1) / scale)
-        cons = [{"type": "ineq", "fun": lambda z: (z[d:, None] - components(z[:d])).ravel()}]
+        con = {"type": "ineq", "fun": lambda z: (z[d:, None] - components(z[:d])).ravel()}
+        if exact is not None:
+            con["jac"] = lambda z: np.hstack([-jacobian(z[:d]), np.kron(np.eye(P), np.ones((K, 1)))])
         goal = lambda z: float(np.mean(z[d:]))
         ggoal = lambda z: np.r_[np.zeros(d), np.full(P, 1.0 / P)]
+    cons = [con]
     for extra in extra_constraints:
         cons.append({"type": "ineq", "fun": (lambda z, g=extra: g(z[:d]))})
     z0 = np.r_[np.clip(u_start, 0, 1), t0]
