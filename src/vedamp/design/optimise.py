@@ -123,8 +123,11 @@ def _map_on(executor):
 
     def mapper(func, items):
         items = list(items)
-        size = max(1, len(items) // (4 * getattr(executor, "_max_workers", 2) or 1))
-        return list(executor.map(func, items, chunksize=size))
+        size = max(1, len(items) // (4 * (getattr(executor, "_max_workers", None) or 2)))
+        try:
+            return list(executor.map(func, items, chunksize=size))
+        except TypeError:  # an executor whose map takes no chunksize
+            return list(executor.map(func, items))
 
     return mapper
 
