@@ -157,3 +157,16 @@ def test_workers_give_the_same_optimum(capsys, tid_file):
     assert status == 0, err
     doc = json.loads(out)
     assert doc["objective"] * 1e5 / 1000 == pytest.approx(4.590, rel=5e-3)
+
+
+def test_an_objective_that_does_not_apply_is_a_mistake(capsys, tmp_path):
+    path = tmp_path / "v.toml"
+    path.write_text(TID.replace('model = "KsB"', 'model = "K"').replace("b1 = 100.0\n", ""))
+    status, out, err = run(capsys, "design", path, "--vary", "k0=1e2:1e5", "--objective", "total_inertance")
+    assert_one_line(status, out, err, "inerter")
+    status, out, err = run(capsys, "design", path, "--vary", "k0=1e2:1e5", "--objective", "peak_drift_frf",
+                           "--pareto", "total_inertance")
+    assert_one_line(status, out, err, "inerter")
+    status, out, err = run(capsys, "design", path, "--vary", "k0=1e2:1e5", "--objective", "peak_drift_frf",
+                           "--pareto", "total_inertance", "--placement", "1")
+    assert_one_line(status, out, err, "--pareto", "--placement")

@@ -73,7 +73,15 @@ def design(model, vary, temperature, objective, aggregate, placement, pareto, wo
         raise InputError("--temperature", f"{len(temps)} temperatures; a design takes at most 1000")
     if placement is not None and placement < 1:
         raise InputError("--placement", f"must be at least 1, got {placement}")
+    if placement is not None and pareto is not None:
+        raise InputError("--pareto", "is not combined with --placement: fix the storeys in the model")
     variables = [parse_variable(m, text) for text in vary]
+    if pareto is not None:  # before the long search: the second objective must apply to the model
+        import numpy as np
+
+        from .design.optimise import Problem
+
+        Problem(m, (), temps, get_objective(pareto), aggregate).values(np.zeros(0), strict=True)
     settings = DESettings(seed=seed)
     executor = _local_executor(workers, quiet)
     try:
@@ -83,8 +91,6 @@ def design(model, vary, temperature, objective, aggregate, placement, pareto, wo
         if pareto is not None:
             from .design.pareto import pareto_front
 
-            if placement is not None:
-                raise InputError("--pareto", "is not combined with --placement: fix the storeys in the model")
             front = pareto_front(m, variables, temps, objective, pareto, aggregate, executor=executor,
                                  settings=settings)
     except InputError as err:

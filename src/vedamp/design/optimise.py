@@ -102,12 +102,21 @@ class Problem:
         """The model with the design ``u`` (unit coordinates)."""
         return apply(self.model, self.variables, [v.value(x) for v, x in zip(self.variables, u)])
 
-    def values(self, u) -> np.ndarray:
-        """The objective at each temperature (inf where the design cannot be evaluated)."""
+    def values(self, u, strict: bool = False) -> np.ndarray:
+        """The objective at each temperature (inf where the design cannot be evaluated).
+
+        With ``strict``, an :class:`~vedamp.errors.InputError` is raised, not
+        turned into inf (for the model's own design: a mistake, such as an
+        objective that does not apply to the model, must reach the user).
+        """
         try:
             m = self.model_at(u)
             out = self.objective.evaluate(m, self.temperatures)
-        except (ConvergenceError, InputError, np.linalg.LinAlgError, FloatingPointError):
+        except InputError:
+            if strict:
+                raise
+            return np.full(len(self.temperatures), math.inf)
+        except (ConvergenceError, np.linalg.LinAlgError, FloatingPointError):
             return np.full(len(self.temperatures), math.inf)
         return np.where(np.isfinite(out), out, math.inf)
 
@@ -178,14 +187,12 @@ def polish(problem: Problem, u_start, f_start: float, extra_constraints=()):
     P, K = c0.shape
     scale = max(abs(f_start), 1e-300)
     count = [1]
-    failed = [False]
 
     def components(u):
         count[0] += 1
         try:
             c = comp(np.clip(u, 0.0, 1.0))
         except (ConvergenceError, InputError, np.linalg.LinAlgError):
-            failed[0] = True
             c = np.full((P, K), PENALTY)
         return np.where(np.isfinite(c), c, PENALTY) / scale
 
@@ -295,7 +302,7 @@ def optimise(model, variables, temperatures, objective: str = "peak_drift_frf", 
     initial = current_values(model, variables)
     u_init = np.array([v.unit(initial[v.path]) for v in variables])
     init_problem = Problem(model, (), temps, obj, how)
-    init_by_T = init_problem.values(np.zeros(0))
+    init_by_T = init_problem.values(np.zeros(0), strict=True)
     init_storeys = current_storeys(model) if placement is not None else None
     evaluations = 1
     if placement is None:

@@ -61,6 +61,8 @@ def pareto_front(model, variables, temperatures, first: str, second: str, how: s
     temps = [None if t is None else float(t) for t in temperatures]
     p1 = Problem(model, variables, temps, o1, how)
     p2 = Problem(model, variables, temps, o2, how)
+    for objective in (o1, o2):  # a mistake (an objective that does not apply to the model) reaches the user
+        Problem(model, (), temps, objective, how).values(np.zeros(0), strict=True)
     evaluations = 0
     # the range of the second objective: its minimum over the box, and its value at the first's optimum
     r2 = global_stage(p2, None, settings, executor)
