@@ -227,3 +227,15 @@ def test_pareto_front_of_drift_against_inertance(exact_tid):
         ref = minimize(lambda x: closed_form_peak(x[0], x[1], mu), [1 / (1 + mu), math.sqrt(3 * mu / 8)],
                        method="Nelder-Mead", options={"xatol": 1e-6, "fatol": 1e-8}).fun
         assert fi * K / M == pytest.approx(ref, rel=1e-2)
+
+
+def test_damping_ratio_of_another_mode():
+    import vedamp
+
+    frame = shear_frame([2000.0, 2000.0], [2e6, 1e6])
+    model = Model(frame, [DamperGroup(V(c0=5e3, alpha=1.0), [(1, 2)])])
+    r = vedamp.modes(model)
+    assert get_objective("damping_ratio_2")(model) == pytest.approx(-r.modes[1].damping_ratio, rel=1e-12)
+    assert get_objective("damping_ratio_1")(model) == pytest.approx(-r.modes[0].damping_ratio, rel=1e-12)
+    with pytest.raises(InputError, match="mode"):
+        get_objective("damping_ratio_3")(model)

@@ -16,7 +16,7 @@ is better) with its formula and units; :data:`OBJECTIVES` maps names to
     frequency (eq. 17; continuation of the modes at each temperature).
 ``damping_ratio`` (dimensionless)
     ``−γ₁`` (minimised: the first mode's damping ratio maximised);
-    :func:`damping_objective` makes the same for another mode.
+    ``damping_ratio_J`` is ``−γ_J`` of mode J (:class:`damping_objective`).
 ``total_inertance`` (kg)
     ``Σ_g b1_g · (dampers in group g)``: a design's cost, for ``--pareto``;
     independent of temperature.
@@ -159,6 +159,12 @@ def get_objective(name: str, field: str = "objective") -> Objective:
     """
     if name in OBJECTIVES:
         return OBJECTIVES[name]
+    import re
+
+    mode = re.fullmatch(r"damping_ratio_([1-9][0-9]*)", name or "")
+    if mode is not None:  # another mode's damping ratio: damping_ratio_2 is −γ₂
+        f = damping_objective(int(mode.group(1)))
+        return Objective(name, f, "", f.__doc__, f.batched)
     if name in PENDING:
         raise InputError(field, f"{name} {PENDING[name]}")
     from ..hints import did_you_mean
