@@ -28,7 +28,6 @@ envelope theorem).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
