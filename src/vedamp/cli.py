@@ -24,6 +24,7 @@ from pathlib import Path
 
 import click
 
+from .cli_spectrum_options import spectrum_options
 from .errors import ConvergenceError, InputError, VedampError
 
 EXIT_OK = 0
@@ -401,18 +402,32 @@ def _local_executor(workers: int, quiet: bool):
 @click.option("--no-switch-check", "no_switch_check", is_flag=True,
               help="Do not look for labels that hand over to another branch between neighbouring temperatures "
                    "(faster on coarse grids; the branch_switch column then stays empty).")
+@spectrum_options(required=False)
 def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error, track,
-          no_switch_check):
+          no_switch_check, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration, peak_factor):
     """Sweep MODEL over temperatures and any model parameters.
 
     CSV columns: the varied parameters, temperature, omega_1..n,
-    damping_ratio_1..n, sum_of_drifts (n = K with --lowest K); then
-    branch_switch where a mode's label hands over to another branch, and
-    status where a point was skipped (--output files always have both, and
-    a fingerprint).
+    damping_ratio_1..n, sum_of_drifts (n = K with --lowest K); with
+    --spectrum also rms_drift_1..n, rms_drift_max, expected_peak_drift_max,
+    rms_absolute_acceleration_max, rms_damper_force_max (random response, SI
+    units); then branch_switch where a mode's label hands over to another
+    branch, and status where a point was skipped (--output files always have
+    both, and a fingerprint).
     """
+    from .cli_spectrum_options import check_spectrum_unused, peak_from_options, spectrum_from_options
     from .files import check_output
     from .studies import sweep as run_sweep
+
+    response = None
+    if spectrum is None:
+        check_spectrum_unused(None, omega_g=omega_g, zeta_g=zeta_g, S0=S0, omega_f=omega_f, zeta_f=zeta_f,
+                              duration=duration, peak_factor=peak_factor)
+    else:
+        from .randomvib.sweep import RandomColumns
+
+        response = RandomColumns(spectrum_from_options(spectrum, S0, omega_g, zeta_g, omega_f, zeta_f),
+                                 *peak_from_options(peak_factor, duration))
 
     if resume and output is None:
         raise InputError("--resume", "needs --output FILE")
@@ -437,7 +452,7 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     try:
         result = run_sweep(m, temps, axes, executor=executor, chunk_size=chunk, progress=progress,
                            output=output, resume=resume, lowest=lowest, on_error=on_error, track=track,
-                           check_switches=not no_switch_check)
+                           check_switches=not no_switch_check, response=response)
     except InputError as err:
         if err.field in axes or err.field.startswith(("dampers", "layers", "structure", "materials")):
             raise InputError(f"--vary {err.field}", err.message) from None
@@ -454,7 +469,10 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         _out(result.to_csv(), nl=False)
     else:
         _out(result.table())
-    if targets is not None:
+    if targets is not None and response is not None:
+        result.plot(plot_path, quantities=("omega_1", "damping_ratio_1", *response.plot_columns),
+                    title=f"vedamp sweep of {os.path.basename(model)} under {response.spectrum.describe()}")
+    elif targets is not None:
         result.plot(plot_path, title=f"vedamp sweep of {os.path.basename(model)} (first two modes; "
                                      f"γ > 1: overdamped pair)")
     if result.switched and not quiet:
@@ -546,3 +564,4 @@ def main(argv=None):
 
 if __name__ == "__main__":  # pragma: no cover
     main()
+from . import cli_random  # noqa: E402,F401  (registers command)

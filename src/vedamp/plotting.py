@@ -24,6 +24,10 @@ LABELS = {
     "c0": r"damping parameter $c_0$ [N·s$^\alpha$/m]",
     "dampers[1].k0": r"stiffness $k_0$ [N/m]",
     "k0": r"stiffness $k_0$ [N/m]",
+    "rms_drift_max": r"largest RMS drift $\sigma_{\Delta}$ [m]",
+    "expected_peak_drift_max": "largest expected peak drift [m]",
+    "rms_absolute_acceleration_max": "largest RMS absolute floor acceleration [m/s²]",
+    "rms_damper_force_max": "largest RMS damper force [N]",
 }
 
 

@@ -16,6 +16,25 @@ Parameters are named by their path in the model file (:mod:`vedamp.parameters`):
 
 A point the solver cannot do does not stop the study (``on_error="skip"``,
 the default): its row has no values and its ``status`` says why.
+
+Response columns
+----------------
+``sweep(..., response=R)`` adds columns computed at every point by a
+*response*: any picklable object with
+
+- ``R.columns(model) -> list of str`` — the names of its columns (from the
+  sweep's base model; they go after ``sum_of_drifts``, before the text
+  columns ``branch_switch, status, fingerprint``);
+- ``R(model, temperature) -> dict of str to float`` — their values at one
+  point (the point's model, °C);
+- ``R.key() -> str`` — its settings exactly, made part of the output file's
+  fingerprint (a file written with other settings is refused on resume).
+
+:class:`vedamp.randomvib.sweep.RandomColumns` (RMS and expected peak drifts
+under a ground-acceleration PSD) is one.  A response that raises
+:class:`~vedamp.errors.InputError`, :class:`~vedamp.errors.ConvergenceError`
+or an arithmetic error at a point leaves its columns empty there and says why
+in ``status`` (``on_error="skip"``).
 """
 
 from __future__ import annotations
@@ -51,14 +70,15 @@ OK = "ok"
 ON_ERROR = ("skip", "raise")
 
 
-def result_columns(parameters, n: int) -> list[str]:
+def result_columns(parameters, n: int, extra=()) -> list[str]:
     """Column names of a sweep table.
 
     ``parameters`` (the varied names) come first, then ``temperature``,
-    ``omega_1..n``, ``damping_ratio_1..n``, ``sum_of_drifts``.
+    ``omega_1..n``, ``damping_ratio_1..n``, ``sum_of_drifts``, then ``extra``
+    (a response's columns).
     """
     return ([*parameters, "temperature"] + [f"omega_{i}" for i in range(1, n + 1)]
-            + [f"damping_ratio_{i}" for i in range(1, n + 1)] + ["sum_of_drifts"])
+            + [f"damping_ratio_{i}" for i in range(1, n + 1)] + ["sum_of_drifts"] + list(extra))
 
 
 @dataclass(frozen=True, repr=False)
@@ -154,6 +174,7 @@ class SweepResult(Result):
         if self.n_modes > 1:
             show.append("damping_ratio_2")
         show.append("sum_of_drifts")
+        show.extend(c for c in self.response_columns() if c.endswith("_max"))
         heads = {"temperature": "T [°C]", "omega_1": "omega_1 [rad/s]", "damping_ratio_1": "gamma_1",
                  "damping_ratio_2": "gamma_2", "sum_of_drifts": "S_m [s^2]"}
         widths = [max(12, len(heads.get(c, c))) for c in show]
@@ -173,11 +194,20 @@ class SweepResult(Result):
                          "of mode i the row before; --track follows the branches instead)")
         return "\n".join(lines)
 
-    def plot(self, path=None, x=None, title=None):
-        """Plot ω₁, S_m, γ₁ and γ₂ against ``x``; see :func:`vedamp.plotting.plot_sweep`."""
+    def response_columns(self) -> list[str]:
+        """The columns after ``sum_of_drifts`` (a response's, see the module notes)."""
+        if "sum_of_drifts" not in self.columns:
+            return []
+        return list(self.columns[self.columns.index("sum_of_drifts") + 1:])
+
+    def plot(self, path=None, x=None, title=None, quantities=None):
+        """Plot ω₁, S_m, γ₁ and γ₂ (or ``quantities``, columns) against ``x``; see
+        :func:`vedamp.plotting.plot_sweep`."""
         from .plotting import plot_sweep
 
-        return plot_sweep(self, path=path, x=x, title=title)
+        if quantities is None:
+            return plot_sweep(self, path=path, x=x, title=title)
+        return plot_sweep(self, path=path, x=x, title=title, quantities=tuple(quantities))
 
     @classmethod
     def from_csv(cls, path, parameters=None) -> "SweepResult":
@@ -350,8 +380,9 @@ class ChunkResult:
 
     Attributes
     ----------
-    rows : ndarray, shape (T, 2 + 2n)
-        ``temperature, omega_1..n, damping_ratio_1..n, sum_of_drifts`` (NaN where skipped).
+    rows : ndarray, shape (T, 2 + 2n + r)
+        ``temperature, omega_1..n, damping_ratio_1..n, sum_of_drifts`` and the
+        response's ``r`` columns (NaN where skipped).
     status : list of str
         ``"ok"`` or why the point was skipped.
     switches : ndarray of bool, shape (T, n)
@@ -426,6 +457,9 @@ class SolveSettings:
     switches : bool
         Check where a label changes branch between neighbouring temperatures
         (:func:`vedamp.tracking.branch_switches`; dense models).
+    response : object, optional
+        Extra columns computed at every point (see the module notes:
+        ``columns(model)``, ``__call__(model, temperature)``, ``key()``).
     """
 
     options: object = None
@@ -433,6 +467,7 @@ class SolveSettings:
     skip: bool = False
     track: bool = False
     switches: bool = True
+    response: object = None
 
 
 def _solve_chunk(model, temperatures, settings: SolveSettings = SolveSettings(), previous=None):
@@ -472,7 +507,31 @@ def _solve_chunk(model, temperatures, settings: SolveSettings = SolveSettings(),
         results, status = results[len(lead):], status[len(lead):]
     rows = np.array([_row(r) if r is not None else [T] + [math.nan] * (1 + 2 * n) for r, T in zip(results, temps)],
                     dtype=float)
+    if settings.response is not None:
+        extra, status = _response_rows(settings.response, model, temps, status, skip)
+        rows = np.concatenate([rows, extra], axis=1)
     return ChunkResult(rows, status, switches)
+
+
+#: Errors of a response at one point that skip its columns there (``on_error="skip"``) instead of stopping.
+RESPONSE_ERRORS = (InputError, ConvergenceError, ArithmeticError, np.linalg.LinAlgError)
+
+
+def _response_rows(response, model, temperatures, status, skip):
+    """A response's columns at each temperature (NaN where it failed), and the statuses updated."""
+    columns = list(response.columns(model))
+    out = np.full((len(temperatures), len(columns)), math.nan)
+    status = list(status)
+    for i, T in enumerate(temperatures):
+        try:
+            values = response(model, T)
+            out[i] = [float(values[c]) for c in columns]
+        except RESPONSE_ERRORS as err:
+            if not skip:
+                raise
+            reason = f"response failed: {err}"
+            status[i] = reason if status[i] == OK else f"{status[i]}; {reason}"
+    return out, status
 
 
 class _Table:
@@ -580,7 +639,7 @@ def _run(tasks, solve, finish, executor, label):
 
 def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None, progress=False,
           output=None, resume=False, options=None, lowest=None, on_error="skip", track=False,
-          check_switches=True) -> SweepResult:
+          check_switches=True, response=None) -> SweepResult:
     """Modal characteristics on a grid of temperatures and parameters.
 
     Parameters
@@ -628,6 +687,11 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
         following every mode's roots between neighbouring temperatures, which
         costs about half the solve on a grid of 1 °C and up to three times it
         on a coarse one; ``False`` skips that (the flags stay False).
+    response : object, optional
+        Extra columns at every point, after ``sum_of_drifts`` (see the module
+        notes; :class:`vedamp.randomvib.sweep.RandomColumns` gives RMS and
+        expected peak drifts under random ground motion).  Its ``key()`` is
+        part of the output file's fingerprint.
 
     Returns
     -------
@@ -645,7 +709,7 @@ def sweep(model, temperatures=None, vary=None, *, executor=None, chunk_size=None
     if on_error not in ON_ERROR:
         raise InputError("on_error", f"must be one of {', '.join(ON_ERROR)}, got {on_error!r}")
     grid = _grid(model, temperatures, dict(vary or {}))
-    settings = SolveSettings(options, lowest, on_error == "skip", bool(track), bool(check_switches))
+    settings = SolveSettings(options, lowest, on_error == "skip", bool(track), bool(check_switches), response)
     if output is None:
         return _sweep(grid, settings, None, executor, chunk_size, progress, resume)
     from .files import OutputLock
@@ -660,9 +724,12 @@ def _sweep(grid, settings: SolveSettings, output, executor, chunk_size, progress
     from .fingerprint import fingerprint, model_fingerprint
     from .modal import mode_count
 
-    columns = tuple(result_columns(grid.names, mode_count(grid.model, lowest)))
+    response = settings.response
+    extra = () if response is None else tuple(response.columns(grid.model))
+    columns = tuple(result_columns(grid.names, mode_count(grid.model, lowest), extra))
+    # a response's settings join the fingerprint only when there is one: files of sweeps without keep theirs
     stamp = fingerprint(model_fingerprint(grid.model), grid.paths, np.array(grid.points, dtype=float).reshape(-1),
-                        grid.temperatures, lowest, bool(track))
+                        grid.temperatures, lowest, bool(track), *(() if response is None else (response.key(),)))
     table = _Table(grid, columns, output, stamp)
     if resume and output is not None and Path(output).exists():
         table.restore()
@@ -685,7 +752,7 @@ def _sweep(grid, settings: SolveSettings, output, executor, chunk_size, progress
         if not skip:
             raise err
         temps = grid.temperatures[task[1] - task[0] * len(grid.temperatures)]
-        rows = np.column_stack([temps, np.full((len(temps), 1 + 2 * n_modes), np.nan)])
+        rows = np.column_stack([temps, np.full((len(temps), len(columns) - len(grid.names) - 1), np.nan)])
         return ChunkResult(rows, [f"invalid parameters: {err}"] * len(temps), np.zeros((len(temps), n_modes), bool))
 
     def solve(task, executor=None):
