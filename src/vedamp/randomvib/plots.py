@@ -15,8 +15,8 @@ def plot_random(results, path=None, title=None):
 
     Left: RMS drift and expected peak drift of every drift (storey) against its
     number (over the height).  Right: the two-sided PSD of each drift,
-    ``|ΔH(ω)|² S(ω)`` (m²·s/rad), on logarithmic axes, up to five times the
-    highest frequency carrying 1e-6 of the peak PSD.
+    ``|ΔH(ω)|² S(ω)`` (m²·s/rad), on a logarithmic axis against ω, up to
+    twice the highest frequency where a drift's PSD exceeds 1e-5 of the peak.
 
     Returns
     -------
@@ -26,7 +26,7 @@ def plot_random(results, path=None, title=None):
 
     results = list(results)
     plt = pyplot()
-    fig, axes = plt.subplots(len(results), 2, figsize=(11.0, 4.2 * len(results)), squeeze=False)
+    fig, axes = plt.subplots(len(results), 2, figsize=(10.0, 3.6 * len(results)), squeeze=False)
     for (left, right), res in zip(axes, results):
         temp = "reference temperature" if res.temperature is None else f"T = {res.temperature:g} °C"
         P = res.moments["drift"].shape[1]
@@ -45,18 +45,18 @@ def plot_random(results, path=None, title=None):
         w, psd = res.omega, res.drift_psd
         if w.size and psd.size:
             top = np.nanmax(psd)
-            above = np.nonzero(np.nanmax(psd, axis=1) > 1e-6 * top)[0]
-            wmax = 5.0 * w[above[-1]] if above.size else w[-1]
+            above = np.nonzero(np.nanmax(psd, axis=1) > 1e-5 * top)[0]
+            wmax = 2.0 * w[above[-1]] if above.size else w[-1]
             sel = (w > 0) & (w <= wmax)
             for i in range(P):
                 lab = f"drift {i + 1}" if i < LEGEND_ENTRIES else None
                 right.plot(w[sel], psd[sel, i], lw=1.0, label=lab)
-            right.set_xscale("log")
             right.set_yscale("log")
+            right.set_xlim(0.0, wmax)
             right.set_ylim(bottom=1e-6 * top, top=3.0 * top)
         right.set_xlabel(r"frequency $\omega$ [rad/s]")
         right.set_ylabel(r"drift PSD $|\Delta H|^2 S$ [m²·s/rad] (two-sided)")
-        right.set_title(f"{res.spectrum.describe().split(',')[0]} ground motion, {temp}")
+        right.set_title(f"Drift PSDs, {res.spectrum.describe().split(',')[0]} ground, {temp}")
         right.grid(True, which="both", alpha=0.3)
         right.legend(fontsize="x-small", ncol=2)
     return _finished(fig, title or "Stationary random response", path)
