@@ -170,3 +170,17 @@ def test_random_columns_with_vary(paper):
     result = sweep(load_model(paper), [20.0], {"dampers[1].c0": [2e4, 8e4]}, response=spec)
     assert len(result) == 2 and result.skipped == 0
     assert result.column("rms_drift_max")[1] < result.column("rms_drift_max")[0]  # more damping, less drift
+
+
+def test_subprocess_python_m_vedamp_cli(paper):
+    """``python -m vedamp.cli random`` finds the command registered at the end of cli.py."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "vedamp.cli", "random", str(paper), *KT, "--format", "json"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert set(json.loads(done.stdout)["rms"]) == {"displacement", "drift", "absolute_acceleration", "damper_force"}
+    bad = subprocess.run([sys.executable, "-m", "vedamp.cli", "random", str(paper), *KT[:-1], "-1"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--S0" in bad.stderr

@@ -399,3 +399,18 @@ def test_result_interface(tmp_path):
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+
+
+def test_sparse_model_equals_dense():
+    """The same frame held sparse (sparse LU per frequency) gives the dense result (batched solves)."""
+    import scipy.sparse as sp
+
+    st = shear_frame([4000.0] * 12, [3e7] * 12, rayleigh=(0.05, 1e-4))
+    group = [(0, 1), (1, 2), (5, 6)]
+    dense = Model(st, [DamperGroup(KsB(4e5, 5e4, 3000.0, alpha=0.5), group)])
+    sparse = Model(Structure(sp.csr_array(st.mass), sp.csr_array(st.stiffness), sp.csr_array(st.damping)),
+                   [DamperGroup(KsB(4e5, 5e4, 3000.0, alpha=0.5), group)])
+    assert sparse.sparse and not dense.sparse
+    a, b = random_response(dense, KT), random_response(sparse, KT)
+    for q in a.moments:
+        np.testing.assert_allclose(b.moments[q], a.moments[q], rtol=1e-9, err_msg=q)

@@ -563,5 +563,9 @@ def main(argv=None):
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    # `python -m vedamp.cli`: run the package's own module, whose commands registered at its end
+    # (`from . import cli_<name>`) are on its `cli` group, not on this __main__ copy's
+    from vedamp.cli import main as _package_main
+
+    _package_main()
 from . import cli_random  # noqa: E402,F401  (registers command)
