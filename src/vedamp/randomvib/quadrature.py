@@ -66,15 +66,31 @@ class Quadrature:
         self.nodes, self.values, self.evaluations = nodes, values, evaluations
 
 
+#: Bytes of integrand values evaluated in one call of ``fn`` at most (the intervals are taken in blocks).
+BLOCK_BYTES = 64 * 2**20
+
+
 def _rules(fn, a, b, keep):
-    """K15 and G7 sums of each interval ``[a_j, b_j]``, and the integrands ``keep`` at the nodes."""
+    """K15 and G7 sums of each interval ``[a_j, b_j]``, and the integrands ``keep`` at the nodes.
+
+    The intervals are evaluated in blocks whose integrand values take at most :data:`BLOCK_BYTES`
+    (the width ``C`` is learnt from the first block), so that only the sums are held for all.
+    """
     half = 0.5 * (b - a)
     x = (0.5 * (a + b))[:, None] + half[:, None] * NODES[None, :]
-    f = np.asarray(fn(x.ravel()), dtype=float)
-    f = f.reshape(len(a), 15, -1)
-    K = np.einsum("k,jkc->jc", KRONROD, f) * half[:, None]
-    G = np.einsum("k,jkc->jc", GAUSS, f) * half[:, None]
-    return K, np.abs(K - G), x, f[:, :, keep]
+    Ks, Es, Fs = [], [], []
+    start, block = 0, 1
+    while start < len(a):
+        stop = min(len(a), start + block)
+        f = np.asarray(fn(x[start:stop].ravel()), dtype=float).reshape(stop - start, 15, -1)
+        K = np.einsum("k,jkc->jc", KRONROD, f) * half[start:stop, None]
+        G = np.einsum("k,jkc->jc", GAUSS, f) * half[start:stop, None]
+        Ks.append(K)
+        Es.append(np.abs(K - G))
+        Fs.append(f[:, :, keep])
+        start = stop
+        block = max(1, BLOCK_BYTES // (8 * 15 * max(1, f.shape[-1])))
+    return np.concatenate(Ks), np.concatenate(Es), x, np.concatenate(Fs)
 
 
 def integrate(fn, edges, rtol: float = 1e-9, groups=None, floor: float = 1e-8, atol=None,

@@ -16,7 +16,7 @@ and the spectral moments of an output ``y`` with transfer function ``G_y`` are::
 (two-sided ground PSD ``S``, :mod:`.spectra`).  They are computed by adaptive
 Gauss–Kronrod quadrature (:mod:`.quadrature`) on ``[0, Ω]``, its initial
 partition split at the damped modes ``ω_k (1 + jγ_k)`` (``vedamp.modes``:
-``j = 0, ±½, ±1, … ±16``), at the undamped modes, at the spectrum's ``ω_g``,
+``j = 0, ±2, ±8``, :data:`SPLITS`), at the undamped modes, at the spectrum's ``ω_g``,
 ``ω_f`` and at the corner frequencies of the dampers, plus a log-spaced grid;
 and analytically beyond ``Ω``: there the integrand decays like a power
 ``A ω^(−p)`` (``p`` fitted from ``f(Ω/4), f(Ω/2), f(Ω)``), whose tail is
@@ -50,6 +50,8 @@ QUANTITIES = ("displacement", "drift", "absolute_acceleration", "damper_force")
 UNITS = {"displacement": "m", "drift": "m", "absolute_acceleration": "m/s^2", "damper_force": "N"}
 #: Relative tolerance of the spectral moments.
 RTOL = 1e-9
+#: Break points ``ω_k (1 + j γ_k)`` of the initial partition at each damped mode (adaptivity refines them).
+SPLITS = (-8.0, -2.0, 0.0, 2.0, 8.0)
 #: Largest factor the integration's upper limit Ω grows by (beyond, the tail is taken as it is).
 MAX_TAIL_GROWTH = 1e8
 
@@ -227,9 +229,25 @@ def _peaks(model, temperature):
     if result is None:  # the modes' solver failed: the undamped ones, with a small assumed damping
         peaks = [(float(w), 0.01) for w in omega0]
     others.extend(float(w) for w in omega0)
+    if model.structure.sparse and n > 21:  # the highest undamped mode too: the tail starts beyond it
+        others.append(_highest_frequency(model))
     for group, shift in zip(model.dampers, _shifts(model, temperature)):
         others.extend(_corners(group.network, shift))
     return peaks, others
+
+
+def _highest_frequency(model) -> float:
+    """The highest undamped frequency of a sparse structure, rad/s (Lanczos on ``K φ = ω² M φ``, largest)."""
+    import scipy.sparse.linalg as spla
+
+    st = model.structure
+    v0 = np.random.default_rng(0).standard_normal(model.n)
+    try:
+        lam = spla.eigsh(st.stiffness.tocsc(), k=1, M=st.mass.tocsc(), which="LM", v0=v0, tol=1e-3,
+                         return_eigenvectors=False)
+        return float(np.sqrt(np.max(lam)))
+    except (spla.ArpackNoConvergence, ValueError, RuntimeError):
+        return float("nan")
 
 
 def _edges(peaks, others, spectrum) -> np.ndarray:
@@ -240,7 +258,7 @@ def _edges(peaks, others, spectrum) -> np.ndarray:
     points = [0.0]
     for w, g in peaks:
         g = min(max(g, 1e-7), 1.0)
-        points.extend(w * (1.0 + j * g) for j in (-16, -8, -4, -2, -1, -0.5, 0.0, 0.5, 1, 2, 4, 8, 16)
+        points.extend(w * (1.0 + j * g) for j in SPLITS
                       if 1.0 + j * g > 0)
     points.extend(keys)
     lo, top = low / 100.0, 20.0 * high
@@ -555,7 +573,7 @@ def random_response(model, spectrum: GroundSpectrum, temperature=None, duration=
         model.shift_factors([T])  # a temperature below a WLF asymptote is named here
     sizes = [model.n, len(model.structure.drift_pairs), model.n, sum(len(g.placements) for g in model.dampers)]
     C = sum(sizes)
-    need = 8 * 3 * C * 30_000  # the quadrature's sums of some thousand intervals, and a batch of nodes
+    need = 16 * 3 * C * 4000  # the quadrature's two sums (K15, |K15 − G7|) for some thousand intervals
     if need > MEMORY_BUDGET_BYTES:
         raise InputError("model", f"{C} outputs need about {human_bytes(need)} for the spectral integration "
                                   f"(at most {human_bytes(MEMORY_BUDGET_BYTES)})")
