@@ -184,3 +184,25 @@ def test_subprocess_python_m_vedamp_cli(paper):
     bad = subprocess.run([sys.executable, "-m", "vedamp.cli", "random", str(paper), *KT[:-1], "-1"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--S0" in bad.stderr
+
+
+def test_combined_responses(paper):
+    from vedamp.studies import CombinedResponse
+
+    class Twice:
+        plot_columns = ("twice",)
+
+        def columns(self, model):
+            return ["twice"]
+
+        def __call__(self, model, temperature):
+            return {"twice": 2.0 * temperature}
+
+        def key(self):
+            return "twice"
+
+    both = CombinedResponse((RandomColumns(KanaiTajimi(1e-3, 15.6, 0.6)), Twice()))
+    result = sweep(load_model(paper), [10.0, 20.0], response=both)
+    assert result.response_columns()[-1] == "twice" and "rms_drift_max" in result.response_columns()
+    assert list(result.column("twice")) == [20.0, 40.0]
+    assert both.plot_columns == ("rms_drift_max", "expected_peak_drift_max", "twice")

@@ -31,7 +31,9 @@ Response columns
   fingerprint (a file written with other settings is refused on resume).
 
 :class:`vedamp.randomvib.sweep.RandomColumns` (RMS and expected peak drifts
-under a ground-acceleration PSD) is one.  A response that raises
+under a ground-acceleration PSD) is one; :class:`CombinedResponse` joins
+several.  A response may also name ``plot_columns`` (the command line's
+``sweep --plot`` draws them with ω₁ and γ₁).  A response that raises
 :class:`~vedamp.errors.InputError`, :class:`~vedamp.errors.ConvergenceError`
 or an arithmetic error at a point leaves its columns empty there and says why
 in ``status`` (``on_error="skip"``).
@@ -53,7 +55,7 @@ from .errors import ConvergenceError, InputError
 from .files import atomic_write  # noqa: F401 - part of this module's interface since it began
 from .results import Result, csv_text, read_csv
 
-__all__ = ["SweepResult", "sweep", "set_parameter", "result_columns", "parse_vary", "OK"]
+__all__ = ["SweepResult", "sweep", "set_parameter", "result_columns", "parse_vary", "OK", "CombinedResponse"]
 
 MAX_ROWS = limits.MAX_SWEEP_ROWS
 
@@ -511,6 +513,33 @@ def _solve_chunk(model, temperatures, settings: SolveSettings = SolveSettings(),
         extra, status = _response_rows(settings.response, model, temps, status, skip)
         rows = np.concatenate([rows, extra], axis=1)
     return ChunkResult(rows, status, switches)
+
+
+@dataclass(frozen=True)
+class CombinedResponse:
+    """Several responses as one (``sweep(..., response=CombinedResponse((a, b)))``): their columns in order.
+
+    A failure of one part leaves every column of the point empty (its status says which).
+    """
+
+    parts: tuple
+
+    @property
+    def plot_columns(self) -> tuple:
+        """The parts' ``plot_columns``, in order."""
+        return tuple(c for p in self.parts for c in getattr(p, "plot_columns", ()))
+
+    def columns(self, model) -> list[str]:
+        return [c for p in self.parts for c in p.columns(model)]
+
+    def __call__(self, model, temperature) -> dict:
+        out = {}
+        for p in self.parts:
+            out.update(p(model, temperature))
+        return out
+
+    def key(self) -> str:
+        return "+".join(p.key() for p in self.parts)
 
 
 #: Errors of a response at one point that skip its columns there (``on_error="skip"``) instead of stopping.

@@ -231,8 +231,10 @@ def _peaks(model, temperature):
     others.extend(float(w) for w in omega0)
     if model.structure.sparse and n > 21:  # the highest undamped mode too: the tail starts beyond it
         others.append(_highest_frequency(model))
+    modal = [w for w, _ in peaks] + [float(w) for w in omega0]
+    lo, hi = min(modal) * 1e-3, max(modal) * 1e3  # a corner far from every mode shapes nothing that matters
     for group, shift in zip(model.dampers, _shifts(model, temperature)):
-        others.extend(_corners(group.network, shift))
+        others.extend(w for w in _corners(group.network, shift) if lo <= w <= hi)
     return peaks, others
 
 
@@ -421,8 +423,8 @@ class RandomResponse(Result):
     @property
     def expected_peak(self) -> dict:
         """``p σ``: the expected largest ``|y(t)|`` over :attr:`duration` (NaN where no peak factor exists)."""
-        pf = self.peak_factor
-        return {q: pf[q] * self.rms[q] for q in self.moments}
+        pf, rms = self.peak_factor, self.rms
+        return {q: np.where(rms[q] == 0, 0.0, pf[q] * rms[q]) for q in self.moments}
 
     def notes(self) -> list[str]:
         """What has no finite value, and why."""
