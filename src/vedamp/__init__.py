@@ -11,6 +11,8 @@ The pieces, in the order data flows through them:
 - :mod:`vedamp.modal` — natural frequencies, damping ratios, mode shapes.
 - :mod:`vedamp.response` — frequency response, drifts, sum of drifts.
 - :mod:`vedamp.spectrum` — every eigenvalue in a region (contour integrals), classified.
+- :mod:`vedamp.history` — earthquake response: records (:func:`read_record`), time histories
+  (:func:`time_history` → :class:`HistoryResult`).
 - :mod:`vedamp.studies`, :mod:`vedamp.paper` — sweeps; the paper's figures.
 - :mod:`vedamp.modelfile` — TOML model files; :mod:`vedamp.generators` — large test frames.
 """
@@ -31,6 +33,9 @@ from .studies import SweepResult, sweep
 #: ``vedamp.Spectrum``, ``vedamp.spectra_at``, ``vedamp.track_spectrum`` and the module ``vedamp.spectrum``
 #: (whose function ``spectrum`` solves one temperature).
 _FROM_SPECTRUM = ("Spectrum", "spectra_at", "track_spectrum")
+#: Loaded on first use too (not needed by modes, frf and sweep): ``vedamp.GroundMotion``, ``vedamp.read_record``,
+#: ``vedamp.time_history``, ``vedamp.HistoryResult`` (from :mod:`vedamp.history`).
+_FROM_HISTORY = ("GroundMotion", "read_record", "time_history", "HistoryResult")
 
 
 def __getattr__(name):
@@ -39,11 +44,15 @@ def __getattr__(name):
 
         module = importlib.import_module(f"{__name__}.spectrum")  # also binds vedamp.spectrum
         return module if name == "spectrum" else getattr(module, name)
+    if name in _FROM_HISTORY:
+        import importlib
+
+        return getattr(importlib.import_module(f"{__name__}.history"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_FROM_SPECTRUM) | {"spectrum"})
+    return sorted(set(globals()) | set(_FROM_SPECTRUM) | set(_FROM_HISTORY) | {"spectrum"})
 
 __version__ = "0.1.0"
 
@@ -59,4 +68,5 @@ __all__ = [
     "WLF", "Material",
     "Spectrum", "spectra_at", "track_spectrum",
     "SweepResult", "sweep",
+    "GroundMotion", "read_record", "time_history", "HistoryResult",
 ]

@@ -546,3 +546,4 @@ def main(argv=None):
 
 if __name__ == "__main__":  # pragma: no cover
     main()
+from . import cli_history  # noqa: E402,F401  (registers command)

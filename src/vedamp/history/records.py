@@ -33,7 +33,20 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["G", "GroundMotion", "read_record", "UNITS"]
+__all__ = ["G", "GroundMotion", "read_record", "UNITS", "RECORDS", "record_path"]
+
+#: Records shipped with vedamp (``src/vedamp/data/ground_motions``, provenance in its README): name -> file.
+RECORDS = {"elcentro": "RSN6_IMPVALL.I_I-ELC180.AT2", "elcentro_chopra": "elcentro_1940_ns_chopra.csv"}
+
+
+def record_path(name: str = "elcentro"):
+    """Path of a record shipped with vedamp (:data:`RECORDS`): ``"elcentro"`` (PEER RSN6, AT2) or
+    ``"elcentro_chopra"`` (Chopra's table, CSV)."""
+    from pathlib import Path
+
+    if name not in RECORDS:
+        raise InputError("record", f"unknown shipped record {name!r}; expected one of {', '.join(RECORDS)}")
+    return Path(__file__).resolve().parent.parent / "data" / "ground_motions" / RECORDS[name]
 
 #: Standard gravity, m/s² (the conversion of records given in g).
 G = 9.80665
