@@ -1,0 +1,291 @@
+"""The frequency-domain time history against independent methods.
+
+- exact state space at α = 1 (``scipy.signal.lsim``, first-order hold; inerters in the mass
+  matrix, series dampers with their internal node; built in ``history_reference.py``) for the
+  paper's six models, a matrix model with its own influence vector and drift pairs, and the
+  sparse storage;
+- Duhamel's closed form for a single-degree-of-freedom oscillator under a step, damped and
+  undamped (the exponential window needs no decay);
+- α = 1/2: the inverse Laplace transform by residues at the exact roots of the polynomial in
+  z = s^(1/2) plus the branch-cut integral, for a springpot (V) and a KsB damper.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.linalg
+
+import vedamp
+from vedamp import InputError
+from vedamp.history import GroundMotion, time_history
+from vedamp.history.frequency_domain import fft_response
+from vedamp.history.records import read_record, record_path
+from vedamp.rheology import MODELS
+
+from history_reference import simulate, state_space
+
+PAPER = {"k0": 4.0e5, "c0": 4.0e4, "b1": 3000.0}
+C1, C2, T0 = 6.71, 135.0, 12.0  # Deltane 350
+
+
+def shift(T):
+    """a_T of eq. 20 (WLF), written out here."""
+    return 10.0 ** (-C1 * (T - T0) / (C2 + T - T0))
+
+
+@pytest.fixture(scope="module")
+def chopra():
+    return read_record(record_path("elcentro_chopra"))
+
+
+def paper_model(name, sparse=False):
+    net = vedamp.make_model(name, **{k: {**PAPER, "alpha": 1.0}[k] for k in MODELS[name]})
+    if sparse:
+        from vedamp.generators import tall_shear_frame
+
+        st = tall_shear_frame(5)
+    else:
+        st = vedamp.shear_frame([5000.0] * 5, [2.6e6] * 5)
+    mat = vedamp.Material("deltane", vedamp.WLF(C1, C2, T0))
+    return vedamp.Model(st, (vedamp.DamperGroup(net, [(i, i + 1) for i in range(5)], mat, label=name),))
+
+
+def frame_K(k, n):
+    K = np.zeros((n, n))
+    for i in range(n):
+        K[i, i] += k
+        if i:
+            K[i - 1, i - 1] += k
+            K[i - 1, i] -= k
+            K[i, i - 1] -= k
+    return K
+
+
+def outputs(res):
+    return np.hstack([res.displacement, res.absolute_acceleration, res.damper_force])
+
+
+@pytest.mark.parametrize("T", [0.0, 30.0])
+@pytest.mark.parametrize("name", ["V", "K", "VpB", "KpB", "VsB", "KsB"])
+def test_six_models_against_exact_state_space(chopra, name, T):
+    res = time_history(paper_model(name), chopra, T)
+    k0 = PAPER["k0"] if name.startswith("K") else 0.0
+    b = PAPER["b1"] if name.endswith("B") else 0.0
+    kind = "series" if name.endswith("sB") else "parallel"
+    system = state_space(np.eye(5) * 5000.0, None, frame_K(2.6e6, 5), np.ones(5),
+                         [(kind, i, i + 1, k0, PAPER["c0"] * shift(T), b) for i in range(5)])
+    R = res.info.oversampling
+    t, y = simulate(system, chopra.acceleration, chopra.dt, R)  # on the same grid dt/R: exact both
+    np.testing.assert_allclose(res.time, t, atol=1e-12)
+    got = outputs(res)
+    scale = np.abs(y).max(axis=0)
+    err = np.abs(got - y) / scale
+    assert np.max(err[:, :5]) < 1e-6  # displacements
+    assert np.max(err) < 1e-4  # accelerations and forces: the grid's truncation at R pi/dt (measured 2.4e-5)
+    np.testing.assert_allclose(np.abs(got).max(axis=0), scale, rtol=2e-5)
+    # drifts and base shear from their definitions
+    drift = np.diff(np.column_stack([np.zeros(len(t)), y[:, :5]]), axis=1)
+    np.testing.assert_allclose(res.peaks["drift"], np.abs(drift).max(axis=0), rtol=1e-5)
+    V = -(y[:, 5:10] @ (5000.0 * np.ones(5)))
+    assert res.peaks["base_shear"] == pytest.approx(np.abs(V).max(), rel=1e-5)
+
+
+def test_peaks_are_those_of_the_continuous_response(chopra):
+    """The grid's peaks against lsim on a grid 40 times finer than the record (continuous to ~1e-6)."""
+    res = time_history(paper_model("KpB"), chopra, 20.0)
+    assert res.info.peak_error <= 5e-4
+    system = state_space(np.eye(5) * 5000.0, None, frame_K(2.6e6, 5), np.ones(5),
+                         [("parallel", i, i + 1, PAPER["k0"], PAPER["c0"] * shift(20.0), PAPER["b1"])
+                          for i in range(5)])
+    _, y = simulate(system, chopra.acceleration, chopra.dt, 40)
+    continuous = np.abs(y).max(axis=0)
+    got = np.abs(outputs(res)).max(axis=0)
+    assert np.all(np.abs(got / continuous - 1) < 1e-3)
+    # the record's own samples miss more than that somewhere: the oversampling is needed
+    coarse = np.abs(y[::40]).max(axis=0)
+    assert np.max(np.abs(coarse / continuous - 1)) > 1e-3
+
+
+def test_matrix_model_with_influence_drift_pairs_and_damping():
+    rng = np.random.default_rng(3)
+    M = np.diag([2000.0, 1500.0, 800.0])
+    K = np.array([[5e6, -2e6, 0], [-2e6, 3e6, -1e6], [0, -1e6, 1e6]])
+    C = 0.02 * K / 20 + 0.3 * M
+    r = np.array([1.0, 0.7, 0.0])
+    st = vedamp.Structure(M, K, C, influence=r, drifts=[(0, 2), (1, 3)])
+    groups = (vedamp.DamperGroup(vedamp.KpB(2e5, 3e4, 500.0), [(0, 1), (2, 3)]),
+              vedamp.DamperGroup(vedamp.KsB(1e5, 2e4, 300.0), [(1, 3)]))
+    model = vedamp.Model(st, groups)
+    a = rng.standard_normal(600) * 0.1
+    a[0] = 0.0  # a jump at t = 0 rings near t = 0 in proportion to a_0 (see the module notes)
+    rec = GroundMotion.from_array(a, 0.01, units="g")
+    res = time_history(model, rec)
+    system = state_space(M, C, K, r, [("parallel", 0, 1, 2e5, 3e4, 500.0), ("parallel", 2, 3, 2e5, 3e4, 500.0),
+                                      ("series", 1, 3, 1e5, 2e4, 300.0)])
+    t, y = simulate(system, rec.acceleration, rec.dt, res.info.oversampling)
+    got = outputs(res)
+    scale = np.abs(y).max(axis=0)
+    assert np.max(np.abs(got - y) / scale) < 1e-4
+    q = np.column_stack([np.zeros(len(t)), y[:, :3]])
+    np.testing.assert_allclose(res.drift, np.column_stack([q[:, 2] - q[:, 0], q[:, 3] - q[:, 1]]),
+                               atol=2e-5 * np.abs(q).max())
+    assert res.peaks["base_shear"] == pytest.approx(np.abs(y[:, 3:6] @ (M @ r)).max(), rel=1e-5)
+    assert res.table_columns() == ["time", "displacement_1", "displacement_2", "displacement_3", "drift_1",
+                                   "drift_2", "absolute_acceleration_1", "absolute_acceleration_2",
+                                   "absolute_acceleration_3"]
+
+
+def test_sparse_storage_gives_the_dense_answer(chopra):
+    short = GroundMotion.from_array(chopra.acceleration[:400], chopra.dt)
+    dense = time_history(paper_model("KsB"), short, 20.0, oversample=2)
+    sparse = time_history(paper_model("KsB", sparse=True), short, 20.0, oversample=2)
+    assert sparse.info.sparse and not dense.info.sparse
+    np.testing.assert_allclose(outputs(sparse), outputs(dense), atol=1e-9 * np.abs(outputs(dense)).max())
+
+
+def sdof_model(m, k, network=None):
+    st = vedamp.Structure(np.array([[m]]), np.array([[k]]))
+    return vedamp.Model(st, () if network is None else (vedamp.DamperGroup(network, [(0, 1)]),))
+
+
+@pytest.mark.parametrize("R,tol", [(1, 1e-4), (4, 2e-6), (16, 1e-7)])
+@pytest.mark.parametrize("zeta", [0.0, 0.05])
+def test_duhamel_step(zeta, R, tol):
+    """x(t) = −(a0/ω²)[1 − e^{−ζωt}(cos ω_d t + ζ/√(1−ζ²) sin ω_d t)]: undamped too (no decay, no padding issue)."""
+    m, w, a0 = 2.0, 2 * math.pi * 1.5, 0.8
+    c = 2 * zeta * m * w
+    model = sdof_model(m, m * w**2, vedamp.Dashpot(c) if c else None)
+    rec = GroundMotion.from_array(np.full(2001, a0), 0.005)  # 10 s of a step (jump at t = 0)
+    res = time_history(model, rec, oversample=R)  # the truncation at R pi/dt falls like R^-3
+    t = res.time
+    wd = w * math.sqrt(1 - zeta**2)
+    exact = -(a0 / w**2) * (1 - np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2)
+                                                         * np.sin(wd * t)))
+    assert np.max(np.abs(res.displacement[:, 0] - exact)) < tol * np.abs(exact).max()
+    # absolute acceleration: x'' + a0 = −(c x' + k x)/m
+    xd = -(a0 / w**2) * np.exp(-zeta * w * t) * (w**2 / wd) * np.sin(wd * t)
+    exact_abs = -(c * xd + m * w**2 * exact) / m
+    # (the step's jump at t = 0 rings at the first samples, in proportion to a_0 and falling with R)
+    late = t > 0.05
+    assert np.max(np.abs(res.absolute_acceleration[late, 0] - exact_abs[late])) < 10 * tol * np.abs(exact_abs).max()
+
+
+def test_window_error_estimate_with_twice_the_padding():
+    """A lightly damped fractional oscillator (slow algebraic tail): longer records, same answer to ~1e-9."""
+    model = sdof_model(1.0, (2 * math.pi) ** 2, vedamp.V(0.05, 0.3))
+    rng = np.random.default_rng(0)
+    rec = GroundMotion.from_array(rng.standard_normal(500), 0.01)
+    a = time_history(model, rec, oversample=8)
+    b = time_history(model, rec, oversample=8, extend=30.0)  # window and padding both longer
+    n = len(a.time)
+    assert np.max(np.abs(a.displacement - b.displacement[:n])) < 2e-7 * np.abs(a.displacement).max()
+
+
+# -- α = 1/2: residues at the exact roots plus the branch-cut integral ----------------------------------------
+
+
+def laplace_step_response(P, roots_z, a0, m, t):
+    """x(t) = L⁻¹[−m a0 / (s P(s))] for P analytic off the negative axis with poles s = z² (Re z > 0).
+
+    Residues at s = 0 and at each s_k, plus (1/π)∫_0^∞ Im F(r e^{−iπ}) e^{−rt} dr (r = u²).
+    """
+    def F(s):
+        return -m * a0 / (s * P(s))
+
+    out = np.full(len(t), -m * a0 / P(1e-300 + 0j).real)  # residue at s = 0: −m a0 / P(0)
+    for z in roots_z:
+        s = z * z
+        h = 1e-6 * abs(s)
+        dP = (P(s + h) - P(s - h)) / (2 * h)
+        out = out + (-m * a0 / (s * dP) * np.exp(s * t)).real
+    for i, ti in enumerate(t):
+        def g(u):
+            s = -(u * u) + 0j
+            z = -1j * u  # s^(1/2) below the cut
+            return 2 * u * np.imag(F_cut(s, z)) * math.exp(-u * u * ti)
+        val, _ = scipy.integrate.quad(g, 0, np.inf, limit=400, epsabs=1e-13, epsrel=1e-11)
+        out[i] += val / math.pi
+    return out
+
+
+def _run_half(name):
+    m, k, a0 = 1.0, (2 * math.pi) ** 2, 1.0
+    c, k0, b = 3.0, 10.0, 0.3
+    if name == "V":
+        def Pz(s, z):
+            return m * s * s + c * z + k
+        poly = [m, 0, 0, c, k]  # m z⁴ + c z + k
+        network = vedamp.V(c, 0.5)
+    else:
+        def Pz(s, z):
+            kel = k0 + c * z
+            return m * s * s + k + b * s * s * kel / (kel + b * s * s)
+        # (m z⁴ + k)(b z⁴ + c z + k0) + b z⁴ (c z + k0)
+        poly = np.polyadd(np.polymul([m, 0, 0, 0, k], [b, 0, 0, c, k0]), np.polymul([b, 0, 0, 0, 0], [c, k0]))
+        network = vedamp.KsB(k0, c, b, 0.5)
+    roots = [z for z in np.roots(poly) if z.real > 1e-12]
+    global F_cut
+
+    def F_cut(s, z):
+        return -m * a0 / (s * Pz(s, z))
+
+    def P(s):
+        return Pz(s, np.sqrt(s + 0j))
+
+    t = np.linspace(0.0, 8.0, 81)
+    ref = laplace_step_response(P, roots, a0, m, t)
+    rec = GroundMotion.from_array(np.full(801, a0), 0.01)
+    res = time_history(sdof_model(m, k, network), rec, oversample=8)
+    got = np.interp(t, res.time, res.displacement[:, 0])
+    return got, ref
+
+
+F_cut = None
+
+
+@pytest.mark.parametrize("name", ["V", "KsB"])
+def test_half_order_against_residues_and_branch_cut(name):
+    got, ref = _run_half(name)
+    assert np.max(np.abs(got - ref)) < 2e-6 * np.abs(ref).max()  # measured 4.6e-7 (the grid truncation, R = 8)
+
+
+# -- the API ----------------------------------------------------------------------------------------------------
+
+
+def test_api_errors(chopra):
+    model = paper_model("KsB")
+    with pytest.raises(InputError, match="unknown method"):
+        time_history(model, chopra, method="euler")
+    with pytest.raises(InputError, match="extend"):
+        time_history(model, chopra, extend=-1)
+    with pytest.raises(InputError, match="GroundMotion"):
+        time_history(model, np.zeros(10))
+    import importlib.util
+
+    if importlib.util.find_spec("vedamp.history.newmark") is None:
+        with pytest.raises(InputError, match="newmark is not available"):
+            time_history(model, chopra, method="newmark")
+
+
+def test_result_interface(chopra, tmp_path):
+    res = time_history(paper_model("KsB"), chopra, 20.0, extend=2.0)
+    d = res.to_dict()
+    assert set(d) == {"temperature", "record", "peak", "time_of_peak"}
+    assert set(d["record"]) == {"name", "dt", "npts", "pga"}
+    assert set(d["peak"]) == {"displacement", "drift", "absolute_acceleration", "base_shear", "damper_force"}
+    assert set(d["time_of_peak"]) == {"drift"} and len(d["time_of_peak"]["drift"]) == 5
+    assert res.time[-1] == pytest.approx(chopra.duration + 2.0)
+    text = res.to_csv()
+    assert text.splitlines()[0] == ",".join(["time"] + [f"displacement_{i}" for i in range(1, 6)]
+                                            + [f"drift_{i}" for i in range(1, 6)]
+                                            + [f"absolute_acceleration_{i}" for i in range(1, 6)])
+    assert "20 °C" in repr(res) and "Base shear" in res.table()
+    fig = res.plot(tmp_path / "h.png")
+    assert (tmp_path / "h.png").stat().st_size > 10_000
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    pytest.importorskip("pandas")
+    assert res.to_pandas().shape == (len(res.time), 16)
