@@ -137,9 +137,22 @@ class FFTInfo:
 
 
 def _fast_length(n: int) -> int:
-    from scipy.fft import next_fast_len
-
-    return int(next_fast_len(int(n), real=True))
+    """The smallest even 5-smooth number ``2^a 3^b 5^c ≥ n`` (numpy's FFT is fast there; no scipy.fft import,
+    which alone takes most of a second)."""
+    n = max(2, int(n))
+    best = None
+    p5 = 1
+    while p5 < 2 * n:
+        p35 = p5
+        while p35 < 2 * n:
+            m = 2 * p35  # even
+            while m < n:
+                m *= 2
+            if best is None or m < best:
+                best = m
+            p35 *= 3
+        p5 *= 5
+    return best
 
 
 def _highest_frequency(model) -> float:
@@ -230,13 +243,15 @@ def _solve_H(model, s, temperature, rhs):
     if op.sparse:
         import scipy.sparse.linalg as spla
 
+        banded = _Banded.of(op)
         for lo in range(0, F, 256):
             hi = min(F, lo + 256)
             f, _ = op.coefficients(s[lo:hi], p[lo:hi])
             for i in range(hi - lo):
+                A = op.sparse_matrix(f[i])
                 try:
-                    H[lo + i] = spla.splu(op.sparse_matrix(f[i])).solve(rhs)
-                except RuntimeError:
+                    H[lo + i] = banded.solve(A, rhs) if banded is not None else spla.splu(A).solve(rhs)
+                except (RuntimeError, np.linalg.LinAlgError, ValueError):
                     raise InputError("model", f"D(s) is singular at s = {s[lo + i]:.6g}") from None
     else:
         size = max(1, limits.DENSE_BATCH_BYTES // (48 * n * n))
@@ -250,6 +265,47 @@ def _solve_H(model, s, temperature, rhs):
     if not np.all(np.isfinite(H)):
         raise InputError("model", "D(s)⁻¹ M r is not finite at some frequency (an undamped resonance?)")
     return H, op.sparse
+
+
+class _Banded:
+    """LAPACK's banded LU (``scipy.linalg.solve_banded``) for a sparse operator of small bandwidth.
+
+    A shear frame's ``D(s)`` is tridiagonal: a banded solve takes a tenth of a millisecond where a
+    general sparse LU (``splu``) of the same 10⁴-DOF matrix takes ten.  The operator's union pattern is
+    the same at every ``s``, so the positions of its entries in the band storage are found once.
+    """
+
+    #: Largest total bandwidth ``l + u + 1`` solved banded (above it, or when the band holds far more
+    #: entries than the matrix, ``splu``).
+    MAX_BAND = 201
+
+    def __init__(self, n, lower, upper, positions, indices, indptr):
+        self.n, self.lower, self.upper = n, lower, upper
+        self.positions, self.indices, self.indptr = positions, indices, indptr
+
+    @classmethod
+    def of(cls, op):
+        A = op.sparse_matrix(np.ones(len(op.terms), dtype=complex))
+        n = A.shape[0]
+        cols = np.repeat(np.arange(n), np.diff(A.indptr))
+        rows = A.indices
+        lower = int(max(0, np.max(rows - cols))) if rows.size else 0
+        upper = int(max(0, np.max(cols - rows))) if rows.size else 0
+        if lower + upper + 1 > cls.MAX_BAND or (lower + upper + 1) * n > 20 * max(A.nnz, 1) + 10 * n:
+            return None
+        positions = (upper + rows - cols) * n + cols  # flat index into ab[(l + u + 1), n]
+        return cls(n, lower, upper, positions, A.indices.copy(), A.indptr.copy())
+
+    def solve(self, A, rhs):
+        import scipy.linalg
+
+        if A.indices.shape != self.indices.shape or not np.array_equal(A.indptr, self.indptr):
+            import scipy.sparse.linalg as spla  # a different pattern after all
+
+            return spla.splu(A).solve(rhs)
+        ab = np.zeros((self.lower + self.upper + 1, self.n), dtype=complex)
+        ab.flat[self.positions] = A.data
+        return scipy.linalg.solve_banded((self.lower, self.upper), ab, rhs, check_finite=False)
 
 
 def _damper_parts(model, temperature):
@@ -343,15 +399,18 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     deformation = np.empty((n_fine, p))
     force = np.empty((n_fine, p))
     if p:
-        import scipy.sparse as sp
+        if model.sparse or n * p > 10**7:
+            import scipy.sparse as sp
 
-        rows, cols, vals = [], [], []
-        for j, (_, _, e) in enumerate(parts):
-            nz = np.flatnonzero(e)
-            rows.extend(nz)
-            cols.extend([j] * len(nz))
-            vals.extend(e[nz])
-        E = sp.csc_matrix((vals, (rows, cols)), shape=(n, p))
+            rows, cols, vals = [], [], []
+            for j, (_, _, e) in enumerate(parts):
+                nz = np.flatnonzero(e)
+                rows.extend(nz)
+                cols.extend([j] * len(nz))
+                vals.extend(e[nz])
+            E = sp.csc_matrix((vals, (rows, cols)), shape=(n, p))
+        else:
+            E = np.column_stack([e for _, _, e in parts])
         deformation[:] = (E.T @ displacement.T).T
         groups = {}
         for j, (net, shift, _) in enumerate(parts):
