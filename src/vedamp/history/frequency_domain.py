@@ -233,13 +233,14 @@ def input_transform(acceleration, dt: float, s, padded: int) -> np.ndarray:
 
 
 def _solve_H(model, s, temperature, rhs):
-    """``H(s) = D(s)⁻¹ rhs`` at every point, shape (F, n); dense in batches or one sparse LU per point."""
+    """``H(s) = D(s)⁻¹ rhs`` at every point, shape (n, F) (a DOF's spectrum contiguous); dense in batches or one
+    sparse LU per point."""
     from ..assembly import point_operator
     from ..nep.split import batched_solve
 
     op, p = point_operator(model, s, temperature)
     F, n = len(s), model.n
-    H = np.empty((F, n), dtype=complex)
+    H = np.empty((n, F), dtype=complex)
     if op.sparse:
         import scipy.sparse.linalg as spla
 
@@ -250,7 +251,7 @@ def _solve_H(model, s, temperature, rhs):
             for i in range(hi - lo):
                 A = op.sparse_matrix(f[i])
                 try:
-                    H[lo + i] = banded.solve(A, rhs) if banded is not None else spla.splu(A).solve(rhs)
+                    H[:, lo + i] = banded.solve(A, rhs) if banded is not None else spla.splu(A).solve(rhs)
                 except (RuntimeError, np.linalg.LinAlgError, ValueError):
                     raise InputError("model", f"D(s) is singular at s = {s[lo + i]:.6g}") from None
     else:
@@ -261,7 +262,7 @@ def _solve_H(model, s, temperature, rhs):
             x, ok = batched_solve(T, np.broadcast_to(rhs, (hi - lo, n)).copy())
             if not ok.all():
                 raise InputError("model", f"D(s) is singular at s = {s[lo + int(np.argmin(ok))]:.6g}")
-            H[lo:hi] = x
+            H[:, lo:hi] = x.T
     if not np.all(np.isfinite(H)):
         raise InputError("model", "D(s)⁻¹ M r is not finite at some frequency (an undamped resonance?)")
     return H, op.sparse
@@ -374,13 +375,16 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     scale = L / Tp  # (Δω/2π) · L for numpy's 1/L in irfft
     u_t = record.at(t)
 
+    factor = scale * grow
+
     def invert(Y, c=None):
-        """``e^{σt} IFFT[Y]`` on the window (Y: (F, k)); with ``c`` the feed-through ``c u(t)`` is added."""
-        y = np.fft.irfft(Y, L, axis=0)[:n_fine]
-        y *= (scale * grow)[:, None]
+        """``e^{σt} IFFT[Y]`` on the window, shape (n_fine, k) (Y: (k, F)); with ``c`` the feed-through
+        ``c u(t)`` is added."""
+        y = np.fft.irfft(Y, L, axis=1)[:, :n_fine]
+        y *= factor[None, :]
         if c is not None:
-            y += u_t[:, None] * c[None, :]
-        return y
+            y += c[:, None] * u_t[None, :]
+        return y.T
 
     n = model.n
     displacement = np.empty((n_fine, n))
@@ -388,11 +392,13 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     chunk = max(1, (64 * 2**20) // (16 * F))
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
-        X = H[:, lo:hi] * U[:, None]
+        X = H[lo:hi] * U[None, :]
         displacement[:, lo:hi] = invert(X)
-        Ta = s[:, None] ** 2 * H[:, lo:hi] + r[None, lo:hi]  # absolute acceleration per unit ground acceleration
-        c = Ta[-1].real.copy()
-        acceleration[:, lo:hi] = invert((Ta - c[None, :]) * U[:, None], c) - u_t[:, None] * r[None, lo:hi]
+        Ta = H[lo:hi] * (s**2)[None, :] + r[lo:hi, None]  # absolute acceleration per unit ground acceleration
+        c = Ta[:, -1].real.copy()
+        Ta -= c[:, None]
+        Ta *= U[None, :]
+        acceleration[:, lo:hi] = invert(Ta, c) - u_t[:, None] * r[None, lo:hi]
         del X, Ta
     parts = _damper_parts(model, T)
     p = len(parts)
@@ -419,9 +425,9 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
             B = net(s, shift)  # (F,)
             for lo in range(0, len(cols), chunk):
                 idx = cols[lo:lo + chunk]
-                Tf = (E[:, idx].T @ H.T).T * B[:, None]  # force per unit ground acceleration
-                c = Tf[-1].real.copy()
-                force[:, idx] = invert((Tf - c[None, :]) * U[:, None], c)
+                Tf = (E[:, idx].T @ H) * B[None, :]  # force per unit ground acceleration, (k, F)
+                c = Tf[:, -1].real.copy()
+                force[:, idx] = invert((Tf - c[:, None]) * U[None, :], c)
     raw = RawHistory(t, displacement, acceleration, u_t, deformation, force, "fft")
     info = FFTInfo(R, padded, sigma, F, omega_top, peak_error, solve_seconds, sparse)
     return raw, info

@@ -84,9 +84,16 @@ class HistoryResult(Result):
         """Signed drifts ``q_j − q_i`` of the drift pairs (storeys of a shear frame), m, shape (N, P)."""
         if "drift" not in self._cache:
             q = self.raw.displacement
-            padded = np.concatenate([np.zeros((q.shape[0], 1)), q], axis=1)
-            pairs = self.drift_pairs
-            self._cache["drift"] = padded[:, pairs[:, 1]] - padded[:, pairs[:, 0]]
+            pairs = np.asarray(self.drift_pairs)
+            n = q.shape[1]
+            if pairs.shape == (n, 2) and np.array_equal(pairs, np.column_stack([np.arange(n), np.arange(1, n + 1)])):
+                d = np.empty_like(q)  # storeys: q_i − q_(i−1), without a padded copy
+                d[:, 0] = q[:, 0]
+                np.subtract(q[:, 1:], q[:, :-1], out=d[:, 1:])
+            else:
+                padded = np.concatenate([np.zeros((q.shape[0], 1)), q], axis=1)
+                d = padded[:, pairs[:, 1]] - padded[:, pairs[:, 0]]
+            self._cache["drift"] = d
         return self._cache["drift"]
 
     @property
@@ -115,12 +122,19 @@ class HistoryResult(Result):
     def _in_window(self) -> np.ndarray:
         return self.raw.time <= self.window * (1 + 1e-12) + 1e-12
 
-    def _peak(self, y):
-        y = np.abs(np.asarray(y)[self._in_window()])
-        if y.size == 0:
+    def _peak(self, y, when=True):
+        """Largest ``|y|`` over the window along the time axis, and (if ``when``) its instant."""
+        w = self._in_window()
+        y = np.asarray(y)
+        if not w.all():
+            y = y[: int(np.count_nonzero(w))]  # the window is a leading run of the time axis
+        if y.shape[0] == 0:
             return np.zeros(y.shape[1:]), np.zeros(y.shape[1:])
-        k = np.argmax(y, axis=0)
-        return np.take_along_axis(y, k[None, ...], axis=0)[0], self.raw.time[k]
+        peak = np.maximum(y.max(axis=0), -y.min(axis=0))
+        if not when:
+            return peak, np.full(peak.shape, np.nan)
+        k = np.argmax(np.abs(y), axis=0)
+        return peak, self.raw.time[k]
 
     @property
     def peaks(self) -> dict:
@@ -131,7 +145,8 @@ class HistoryResult(Result):
             for name, y in (("displacement", self.displacement), ("drift", self.drift),
                             ("absolute_acceleration", self.absolute_acceleration), ("base_shear", self.base_shear),
                             ("damper_force", self.damper_force), ("damper_deformation", self.damper_deformation)):
-                out[name], times[name] = self._peak(y)
+                out[name], times[name] = self._peak(y, when=name in ("drift", "base_shear") or y.ndim == 1
+                                                    or y.shape[1] <= 1000)
             self._cache["peaks"] = out
             self._cache["times"] = times
         return self._cache["peaks"]
