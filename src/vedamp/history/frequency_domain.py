@@ -248,12 +248,14 @@ def _solve_H(model, s, temperature, rhs):
         for lo in range(0, F, 256):
             hi = min(F, lo + 256)
             f, _ = op.coefficients(s[lo:hi], p[lo:hi])
+            block = np.empty((hi - lo, n), dtype=complex)  # written row by row, transposed once (cache-friendly)
             for i in range(hi - lo):
                 A = op.sparse_matrix(f[i])
                 try:
-                    H[:, lo + i] = banded.solve(A, rhs) if banded is not None else spla.splu(A).solve(rhs)
+                    block[i] = banded.solve(A, rhs) if banded is not None else spla.splu(A).solve(rhs)
                 except (RuntimeError, np.linalg.LinAlgError, ValueError):
                     raise InputError("model", f"D(s) is singular at s = {s[lo + i]:.6g}") from None
+            H[:, lo:hi] = block.T
     else:
         size = max(1, limits.DENSE_BATCH_BYTES // (48 * n * n))
         for lo in range(0, F, size):

@@ -312,6 +312,7 @@ def plot_envelopes(results_by_label: dict, path=None, title=None):
         ax.set_xlim(left=0)
         ax.grid(True, alpha=0.3)
     axes[0, 0].set_ylabel("storey")
+    axes[0, 0].set_yticks(np.arange(1, len(results_by_label[labels[0]][0].peaks["drift"]) + 1))
     axes[0, 0].legend(fontsize=8)
     r0 = results_by_label[labels[0]][0]
     fig.suptitle(title or f"Drift envelopes under {r0.record_name}")
