@@ -61,6 +61,14 @@ through, whose peaks are at samples).  ``R`` is capped so that ``H`` on the
 grid fits in :data:`H_BUDGET_BYTES`; the result says when the cap was hit
 (:attr:`FFTInfo.peak_error`).
 
+Accuracy of the samples
+-----------------------
+What the grid drops is the response's content beyond ``Rπ/dt``.  Measured against the exact state
+space (``tests/test_history_fft.py``): displacements and drifts 1e-6 of their peak or better,
+absolute accelerations and damper forces up to 2.4e-5 (the paper's frame under El Centro), falling
+like ``R^-3`` for a step (4.5e-5 at R = 1, 7e-7 at R = 4).  A record that starts with a jump
+(``a_0 ≠ 0``) rings at its first samples in proportion to ``a_0``.
+
 Feed-through
 ------------
 An inerter in parallel between the ground and a floor passes part of the
