@@ -256,13 +256,15 @@ def _solve_H(model, s, temperature, rhs):
         for lo in range(0, F, 256):
             hi = min(F, lo + 256)
             f, _ = op.coefficients(s[lo:hi], p[lo:hi])
-            block = np.empty((hi - lo, n), dtype=complex)  # written row by row, transposed once (cache-friendly)
-            for i in range(hi - lo):
-                A = op.sparse_matrix(f[i])
-                try:
-                    block[i] = banded.solve(A, rhs) if banded is not None else spla.splu(A).solve(rhs)
-                except (RuntimeError, np.linalg.LinAlgError, ValueError):
-                    raise InputError("model", f"D(s) is singular at s = {s[lo + i]:.6g}") from None
+            if banded is not None:
+                block = banded.solve_block(f, rhs, s[lo:hi])
+            else:
+                block = np.empty((hi - lo, n), dtype=complex)  # row by row, transposed once (cache-friendly)
+                for i in range(hi - lo):
+                    try:
+                        block[i] = spla.splu(op.sparse_matrix(f[i])).solve(rhs)
+                    except RuntimeError:
+                        raise InputError("model", f"D(s) is singular at s = {s[lo + i]:.6g}") from None
             H[:, lo:hi] = block.T
     else:
         size = max(1, limits.DENSE_BATCH_BYTES // (48 * n * n))
@@ -281,22 +283,25 @@ def _solve_H(model, s, temperature, rhs):
 class _Banded:
     """LAPACK's banded LU (``scipy.linalg.solve_banded``) for a sparse operator of small bandwidth.
 
-    A shear frame's ``D(s)`` is tridiagonal: a banded solve takes a tenth of a millisecond where a
-    general sparse LU (``splu``) of the same 10⁴-DOF matrix takes ten.  The operator's union pattern is
-    the same at every ``s``, so the positions of its entries in the band storage are found once.
+    A shear frame's ``D(s)`` is tridiagonal: a banded solve of a 10⁴-DOF matrix takes a millisecond where
+    a general sparse LU (``splu``) takes ten.  The operator's union pattern is the same at every ``s``,
+    so the entries of each term on it and their positions in the band storage are found once; the
+    band matrices of a block of frequencies are then one matrix product and one scatter.
     """
 
     #: Largest total bandwidth ``l + u + 1`` solved banded (above it, or when the band holds far more
     #: entries than the matrix, ``splu``).
     MAX_BAND = 201
 
-    def __init__(self, n, lower, upper, positions, indices, indptr):
+    def __init__(self, n, lower, upper, positions, values):
         self.n, self.lower, self.upper = n, lower, upper
-        self.positions, self.indices, self.indptr = positions, indices, indptr
+        self.positions, self.values = positions, values
 
     @classmethod
     def of(cls, op):
-        A = op.sparse_matrix(np.ones(len(op.terms), dtype=complex))
+        """The banded form of a sparse operator, or None when its band is too wide (or its pattern moves)."""
+        k = len(op.terms)
+        A = op.sparse_matrix(np.ones(k, dtype=complex))
         n = A.shape[0]
         cols = np.repeat(np.arange(n), np.diff(A.indptr))
         rows = A.indices
@@ -304,19 +309,33 @@ class _Banded:
         upper = int(max(0, np.max(cols - rows))) if rows.size else 0
         if lower + upper + 1 > cls.MAX_BAND or (lower + upper + 1) * n > 20 * max(A.nnz, 1) + 10 * n:
             return None
+        values = np.empty((k, A.nnz), dtype=complex)
+        for j in range(k):
+            unit = np.zeros(k, dtype=complex)
+            unit[j] = 1.0
+            Aj = op.sparse_matrix(unit)
+            if not (np.array_equal(Aj.indptr, A.indptr) and np.array_equal(Aj.indices, A.indices)):
+                return None
+            values[j] = Aj.data
         positions = (upper + rows - cols) * n + cols  # flat index into ab[(l + u + 1), n]
-        return cls(n, lower, upper, positions, A.indices.copy(), A.indptr.copy())
+        return cls(n, lower, upper, positions, values)
 
-    def solve(self, A, rhs):
+    def solve_block(self, coef, rhs, points):
+        """``D⁻¹ rhs`` at a block of points: ``coef`` (B, terms) -> (B, n)."""
         import scipy.linalg
 
-        if A.indices.shape != self.indices.shape or not np.array_equal(A.indptr, self.indptr):
-            import scipy.sparse.linalg as spla  # a different pattern after all
-
-            return spla.splu(A).solve(rhs)
-        ab = np.zeros((self.lower + self.upper + 1, self.n), dtype=complex)
-        ab.flat[self.positions] = A.data
-        return scipy.linalg.solve_banded((self.lower, self.upper), ab, rhs, check_finite=False)
+        data = coef @ self.values  # (B, nnz)
+        width = self.lower + self.upper + 1
+        out = np.empty((len(coef), self.n), dtype=complex)
+        ab = np.zeros(width * self.n, dtype=complex)
+        for i in range(len(coef)):
+            ab[self.positions] = data[i]
+            try:
+                out[i] = scipy.linalg.solve_banded((self.lower, self.upper), ab.reshape(width, self.n), rhs,
+                                                   check_finite=False)
+            except (np.linalg.LinAlgError, ValueError):
+                raise InputError("model", f"D(s) is singular at s = {points[i]:.6g}") from None
+        return out
 
 
 def _damper_parts(model, temperature):
@@ -397,8 +416,9 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
         return y.T
 
     n = model.n
-    displacement = np.empty((n_fine, n))
-    acceleration = np.empty((n_fine, n))
+    # column-major: each DOF's history is contiguous, as the inverse FFTs produce it and as peaks read it
+    displacement = np.empty((n_fine, n), order="F")
+    acceleration = np.empty((n_fine, n), order="F")
     chunk = max(1, (64 * 2**20) // (16 * F))
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
@@ -412,8 +432,8 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
         del X, Ta
     parts = _damper_parts(model, T)
     p = len(parts)
-    deformation = np.empty((n_fine, p))
-    force = np.empty((n_fine, p))
+    deformation = np.empty((n_fine, p), order="F")
+    force = np.empty((n_fine, p), order="F")
     if p:
         if model.sparse or n * p > 10**7:
             import scipy.sparse as sp
