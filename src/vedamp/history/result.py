@@ -118,6 +118,12 @@ class HistoryResult(Result):
         """N, shape (N, p)."""
         return self.raw.damper_force
 
+    @property
+    def top(self) -> int:
+        """0-based index of the "top floor" DOF: the upper DOF of the last drift pair (DOF n of a shear frame)."""
+        j = int(np.asarray(self.drift_pairs)[-1, 1])
+        return j - 1 if j > 0 else self.displacement.shape[1] - 1
+
     # -- peaks -----------------------------------------------------------------------------------------------
     def _in_window(self) -> np.ndarray:
         return self.raw.time <= self.window * (1 + 1e-12) + 1e-12
@@ -189,7 +195,7 @@ class HistoryResult(Result):
         pk, tp = self.peaks, self.time_of_peak
         k = int(np.argmax(pk["drift"]))
         return (f"{temp}, {self.record_name}: peak drift {pk['drift'][k]:.4g} m (drift {k + 1}, "
-                f"{tp['drift'][k]:.4g} s), top displacement {pk['displacement'][-1]:.4g} m, "
+                f"{tp['drift'][k]:.4g} s), top displacement {pk['displacement'][self.top]:.4g} m, "
                 f"base shear {float(pk['base_shear']):.4g} N ({self.method})")
 
     def table(self) -> str:
@@ -251,7 +257,7 @@ def plot_histories(results, path=None, title=None):
         drift = pk["drift"]
         levels = np.arange(1, len(drift) + 1)
         line, = ax_env.plot(drift * 1e3, levels, "o-", ms=4, label=lab)
-        ax_top.plot(r.time[w], r.displacement[w, -1] * 1e3, lw=0.8, color=line.get_color(), label=lab)
+        ax_top.plot(r.time[w], r.displacement[w, r.top] * 1e3, lw=0.8, color=line.get_color(), label=lab)
         k = int(np.argmax(drift))
         ax_worst.plot(r.time[w], r.drift[w, k] * 1e3, lw=0.8, color=line.get_color(),
                       label=f"{lab}: drift {k + 1}")
@@ -267,7 +273,7 @@ def plot_histories(results, path=None, title=None):
     ax_env.yaxis.get_major_locator().set_params(integer=True)
     ax_top.set_xlabel("time [s]")
     ax_top.set_ylabel("top floor displacement [mm]")
-    ax_top.set_title("Top floor (relative to the ground)")
+    ax_top.set_title(f"Top floor (DOF {results[0].top + 1}, relative to the ground)")
     ax_worst.set_xlabel("time [s]")
     ax_worst.set_ylabel("drift [mm]")
     ax_worst.set_title("Storey with the largest peak drift")
