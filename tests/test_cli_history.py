@@ -113,3 +113,20 @@ def test_subprocess_end_to_end(model_file):
                            "--format", "json"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["record"]["npts"] == 1560
+
+
+def test_capped_oversampling_is_said(capsys, model_file, monkeypatch):
+    import vedamp.history.frequency_domain as fd
+
+    monkeypatch.setattr(fd, "H_BUDGET_BYTES", 1)  # as for a model too large to oversample
+    status, out, err = run(capsys, "history", model_file, "--record", CSV)
+    assert status == 0
+    assert "warning" in err and "dt/1" in err and "Note: peaks are read off a grid of dt/1" in out
+
+
+def test_too_large_is_refused_before_computing(capsys, model_file, monkeypatch):
+    import vedamp.history.frequency_domain as fd
+
+    monkeypatch.setattr(fd, "MEMORY_LIMIT_BYTES", 1000)
+    status, _, err = run(capsys, "history", model_file, "--record", CSV)
+    assert status == 2 and "shorter record" in err and err.count("\n") == 1

@@ -106,6 +106,8 @@ WRAP_EPSILON = 1e-10
 PEAK_TOLERANCE = 5e-4
 #: Most memory ``H`` on the whole frequency grid may take (bytes): caps the oversampling.
 H_BUDGET_BYTES = 512 * 2**20
+#: Most memory the spectra and histories of one history may take (bytes), checked before computing.
+MEMORY_LIMIT_BYTES = 2 * limits.MEMORY_BUDGET_BYTES
 #: Most oversampling ever used.
 MAX_OVERSAMPLING = 64
 
@@ -387,6 +389,15 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
         raise InputError("extend", f"{extend:g} s is too long ({n_out} steps)")
     padded = _fast_length(max(2 * n_out, 16))
     R, omega_top, peak_error = oversampling(model, dt, padded, oversample)
+    n_fine = R * (n_out - 1) + 1
+    p = sum(len(g.placements) for g in model.dampers)
+    need = 16 * model.n * (R * padded // 2 + 1) + 8 * n_fine * (2 * model.n + 2 * p)
+    if need > MEMORY_LIMIT_BYTES:
+        from ..files import human_bytes
+
+        raise InputError("record", f"{record.npts} samples x {model.n} DOFs (grid dt/{R}) need about "
+                                   f"{human_bytes(need)} for the spectra and histories (at most "
+                                   f"{human_bytes(MEMORY_LIMIT_BYTES)}): use a shorter record or a smaller model")
     Tp = padded * dt
     sigma = math.log(1.0 / WRAP_EPSILON) / Tp
     L = R * padded  # fine-grid DFT length
@@ -398,7 +409,6 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     H, sparse = _solve_H(model, s, T, rhs)
     solve_seconds = _time.perf_counter() - start
     U = input_transform(a, dt, s, padded)
-    n_fine = R * (n_out - 1) + 1
     t = np.arange(n_fine) * (dt / R)
     grow = np.exp(sigma * t)
     scale = L / Tp  # (Δω/2π) · L for numpy's 1/L in irfft

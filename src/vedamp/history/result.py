@@ -220,6 +220,10 @@ class HistoryResult(Result):
                 label = self.damper_labels[j] if j < len(self.damper_labels) else str(j + 1)
                 lines.append(f"{label:>12}  {f:>12.6g}  {d:>15.6g}")
         info = self.info
+        if info is not None and hasattr(info, "frequencies"):
+            lines.append(f"Computed by FFT on a grid of dt/{info.oversampling}: {info.frequencies} frequencies "
+                         f"({'sparse' if info.sparse else 'dense'} solves, {info.solve_seconds:.3g} s), "
+                         f"padded to {info.padded} samples, window sigma = {info.sigma:.4g} 1/s")
         if info is not None and getattr(info, "peak_error", 0) > 1e-3:
             lines.append(f"Note: peaks are read off a grid of dt/{info.oversampling}; their error may reach "
                          f"{100 * info.peak_error:.2g} % at {info.omega_top:.4g} rad/s")
