@@ -109,8 +109,9 @@ def test_bad_record_file(capsys, model_file, tmp_path):
 
 def test_subprocess_end_to_end(model_file):
     # (not `python -m vedamp.cli`: run as __main__, cli.py calls main() before its last line registers history)
-    proc = subprocess.run([sys.executable, "-c", "from vedamp.cli import main; main()", "history", str(model_file), "--record", CSV,
-                           "--format", "json"], capture_output=True, text=True, timeout=120)
+    command = [sys.executable, "-c", "from vedamp.cli import main; main()"]
+    proc = subprocess.run(command + ["history", str(model_file), "--record", CSV, "--format", "json"],
+                          capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["record"]["npts"] == 1560
 

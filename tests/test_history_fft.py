@@ -15,12 +15,10 @@ import math
 import numpy as np
 import pytest
 import scipy.integrate
-import scipy.linalg
 
 import vedamp
 from vedamp import InputError
 from vedamp.history import GroundMotion, time_history
-from vedamp.history.frequency_domain import fft_response
 from vedamp.history.records import read_record, record_path
 from vedamp.rheology import MODELS
 

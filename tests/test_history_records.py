@@ -58,7 +58,8 @@ def test_scale_units_and_arrays(tmp_path):
     assert r1.at(0.025) == pytest.approx(0.5) and r1.at(0.125) == pytest.approx(-1.0) and r1.at(1.0) == 0
 
 
-AT2 = "PEER NGA STRONG MOTION DATABASE RECORD\nx\nACCELERATION TIME SERIES IN UNITS OF G\nNPTS=  {n}, DT= .0100 SEC\n{v}\n"
+AT2 = ("PEER NGA STRONG MOTION DATABASE RECORD\nx\nACCELERATION TIME SERIES IN UNITS OF G\n"
+       "NPTS=  {n}, DT= .0100 SEC\n{v}\n")
 
 BAD = [
     ("nan.csv", "time,acc (g)\n0,0\n0.01,nan\n0.02,0\n", {}, "NaN"),

@@ -6,7 +6,7 @@ import os
 
 import click
 
-from .cli import (MAX_PANELS, TEMPERATURE_HELP, _cap, _check_temperatures, _echo_json, _load, _out, _plot_targets,
+from .cli import (MAX_PANELS, TEMPERATURE_HELP, _cap, _check_temperatures, _load, _out, _plot_targets,
                   _plausibility, _protect_data_files, _temperatures, cli)
 from .errors import InputError
 
