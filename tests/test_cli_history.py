@@ -122,7 +122,7 @@ def test_capped_oversampling_is_said(capsys, model_file, monkeypatch):
     monkeypatch.setattr(fd, "H_BUDGET_BYTES", 1)  # as for a model too large to oversample
     status, out, err = run(capsys, "history", model_file, "--record", CSV)
     assert status == 0
-    assert "warning" in err and "dt/1" in err and "Note: peaks are read off a grid of dt/1" in out
+    assert "warning" in err and "dt/1" in err and "Note: peak accelerations and forces are read off a grid of dt/1" in out
 
 
 def test_too_large_is_refused_before_computing(capsys, model_file, monkeypatch):

@@ -85,7 +85,9 @@ def test_six_models_against_exact_state_space(chopra, name, T):
     np.testing.assert_allclose(np.abs(got).max(axis=0), scale, rtol=2e-5)
     # drifts and base shear from their definitions
     drift = np.diff(np.column_stack([np.zeros(len(t)), y[:, :5]]), axis=1)
-    np.testing.assert_allclose(res.peaks["drift"], np.abs(drift).max(axis=0), rtol=1e-5)
+    # (the peaks of drifts are refined between the grid's instants: within the grid's sampling bound)
+    np.testing.assert_allclose(res.peaks["drift"], np.abs(drift).max(axis=0), rtol=res.info.peak_error)
+    assert np.all(res.peaks["drift"] >= np.abs(drift).max(axis=0) * (1 - 1e-5))
     V = -(y[:, 5:10] @ (5000.0 * np.ones(5)))
     assert res.peaks["base_shear"] == pytest.approx(np.abs(V).max(), rel=1e-5)
 
@@ -101,6 +103,22 @@ def test_peaks_are_those_of_the_continuous_response(chopra):
     continuous = np.abs(y).max(axis=0)
     got = np.abs(outputs(res)).max(axis=0)
     assert np.all(np.abs(got / continuous - 1) < 1e-3)
+    # displacements and drifts refined between the instants: far closer.  The reference: lsim at dt/40, its
+    # largest sample refined by the parabola through it and its neighbours (error ~(ωh)⁴/40 < 1e-9 here)
+    def vertex(z):
+        k = np.argmax(np.abs(z), axis=0)
+        cols = np.arange(z.shape[1])
+        sgn = np.sign(z[k, cols])
+        zm, z0, zp = sgn * z[k - 1, cols], sgn * z[k, cols], sgn * z[k + 1, cols]
+        return z0 - (zp - zm) ** 2 / (8 * (zp - 2 * z0 + zm))
+
+    np.testing.assert_allclose(res.peaks["displacement"], vertex(y[:, :5]), rtol=2e-6)
+    drifts = np.diff(np.column_stack([np.zeros(len(y)), y[:, :5]]), axis=1)
+    np.testing.assert_allclose(res.peaks["drift"], vertex(drifts), rtol=2e-6)
+    drift = vertex(drifts)
+    # even from the record's own samples (oversample=1, as for a model too large to oversample): 0.1 %
+    coarse_res = time_history(paper_model("KpB"), chopra, 20.0, oversample=1)
+    np.testing.assert_allclose(coarse_res.peaks["drift"], drift, rtol=1e-3)
     # the record's own samples miss more than that somewhere: the oversampling is needed
     coarse = np.abs(y[::40]).max(axis=0)
     assert np.max(np.abs(coarse / continuous - 1)) > 1e-3

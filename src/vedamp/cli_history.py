@@ -81,8 +81,9 @@ def history(model, record_path, units, scale, dt, temperature, extend, method, f
         info = results[0].info
         if info is not None and info.peak_error > 1e-3:
             click.echo(f"vedamp: warning: the model is too large to oversample more than {info.oversampling}x: "
-                       f"peaks are those at dt/{info.oversampling} (error up to {100 * info.peak_error:.2g} % for "
-                       f"content at {info.omega_top:.4g} rad/s)", err=True)
+                       f"peak accelerations and forces are those at dt/{info.oversampling} (for content at "
+                       f"{info.omega_top:.4g} rad/s they may be low by up to {min(100.0, 100 * info.peak_error):.2g} %; "
+                       "displacements and drifts are refined between the samples)", err=True)
     several = len(results) > 1
     if fmt == "json":
         from .results import strict_json

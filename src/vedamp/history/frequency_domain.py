@@ -59,7 +59,12 @@ frequency ω sampled at step ``h`` has its largest sample within
 (above it the response has hardly any content, except the input fed
 through, whose peaks are at samples).  ``R`` is capped so that ``H`` on the
 grid fits in :data:`H_BUDGET_BYTES`; the result says when the cap was hit
-(:attr:`FFTInfo.peak_error`).
+(:attr:`FFTInfo.peak_error`).  Displacements, drifts and damper deformations
+(smooth in time) have their peaks refined further by the parabola through the
+largest grid value and its neighbours (:meth:`HistoryResult._peak
+<vedamp.history.result.HistoryResult._peak>`: error below ``(ωh)⁴/40``; the
+tests measure 4e-8 at the default ``R`` and 5e-5 from the record's own samples,
+``R = 1``, on the paper's frame).
 
 Accuracy of the samples
 -----------------------

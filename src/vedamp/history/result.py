@@ -128,31 +128,59 @@ class HistoryResult(Result):
     def _in_window(self) -> np.ndarray:
         return self.raw.time <= self.window * (1 + 1e-12) + 1e-12
 
-    def _peak(self, y, when=True):
-        """Largest ``|y|`` over the window along the time axis, and (if ``when``) its instant."""
+    def _peak(self, y, when=True, smooth=False):
+        """Largest ``|y|`` over the window along the time axis, and (if ``when``) its instant.
+
+        With ``smooth`` (quantities twice continuously differentiable in time: displacements, drifts, damper
+        deformations) the peak is refined between samples by the parabola through the largest sample and
+        its two neighbours: for a harmonic of frequency ω at step h the error falls from ``(ωh)²/8`` (the
+        largest sample) to below ``(ωh)⁴/40`` (2e-6 at ωh = 0.1, 1.4e-3 at ωh = 0.5).  Accelerations and
+        forces may have kinks at the samples (an inerter feeds the piecewise-linear ground acceleration
+        through) and keep their largest sample.
+        """
         w = self._in_window()
         y = np.asarray(y)
         if not w.all():
             y = y[: int(np.count_nonzero(w))]  # the window is a leading run of the time axis
         if y.shape[0] == 0:
             return np.zeros(y.shape[1:]), np.zeros(y.shape[1:])
-        peak = np.maximum(y.max(axis=0), -y.min(axis=0))
-        if not when:
+        if not (when or smooth):
+            peak = np.maximum(y.max(axis=0), -y.min(axis=0))
             return peak, np.full(peak.shape, np.nan)
         k = np.argmax(np.abs(y), axis=0)
-        return peak, self.raw.time[k]
+        t = self.raw.time
+        if not smooth or y.shape[0] < 3:
+            return np.abs(np.take_along_axis(y, np.asarray(k)[None, ...], axis=0)[0]), t[k]
+        kk = np.clip(k, 1, y.shape[0] - 2)
+        take = (lambda j: np.take_along_axis(y, np.asarray(j)[None, ...], axis=0)[0])
+        z0 = take(k)
+        sign = np.where(z0 < 0, -1.0, 1.0)
+        zm, zc, zp = sign * take(kk - 1), sign * take(kk), sign * take(kk + 1)
+        d = 0.5 * (zp - zm)
+        c = 0.5 * (zp - 2.0 * zc + zm)
+        inner = (k == kk) & (c < 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            offset = np.where(inner, -d / (2.0 * c), 0.0)
+            inner &= np.abs(offset) <= 0.5
+            peak = np.where(inner, zc - d * d / (4.0 * c), np.abs(z0))
+        step = t[1] - t[0] if t.size > 1 else 0.0
+        return peak, t[k] + np.where(inner, offset, 0.0) * step
 
     @property
     def peaks(self) -> dict:
         """Largest magnitudes over the window: ``displacement`` (n, m), ``drift`` (P, m), ``absolute_acceleration``
-        (n, m/s²), ``base_shear`` (N), ``damper_force`` (p, N), ``damper_deformation`` (p, m)."""
+        (n, m/s²), ``base_shear`` (N), ``damper_force`` (p, N), ``damper_deformation`` (p, m).
+
+        Displacements, drifts and deformations are refined between the output instants (see :meth:`_peak`);
+        the others are the largest output sample."""
         if "peaks" not in self._cache:
             out, times = {}, {}
             for name, y in (("displacement", self.displacement), ("drift", self.drift),
                             ("absolute_acceleration", self.absolute_acceleration), ("base_shear", self.base_shear),
                             ("damper_force", self.damper_force), ("damper_deformation", self.damper_deformation)):
+                smooth = name in ("displacement", "drift", "damper_deformation")
                 out[name], times[name] = self._peak(y, when=name in ("drift", "base_shear") or y.ndim == 1
-                                                    or y.shape[1] <= 1000)
+                                                    or y.shape[1] <= 1000, smooth=smooth)
             self._cache["peaks"] = out
             self._cache["times"] = times
         return self._cache["peaks"]
@@ -225,8 +253,9 @@ class HistoryResult(Result):
                          f"({'sparse' if info.sparse else 'dense'} solves, {info.solve_seconds:.3g} s), "
                          f"padded to {info.padded} samples, window sigma = {info.sigma:.4g} 1/s")
         if info is not None and getattr(info, "peak_error", 0) > 1e-3:
-            lines.append(f"Note: peaks are read off a grid of dt/{info.oversampling}; their error may reach "
-                         f"{100 * info.peak_error:.2g} % at {info.omega_top:.4g} rad/s")
+            lines.append(f"Note: peak accelerations and forces are read off a grid of dt/{info.oversampling}; for "
+                         f"content at {info.omega_top:.4g} rad/s they may be low by up to "
+                         f"{min(100.0, 100 * info.peak_error):.2g} % (displacements and drifts are refined)")
         return "\n".join(lines)
 
     def plot(self, path=None, title=None):
