@@ -58,7 +58,8 @@ frequency ω sampled at step ``h`` has its largest sample within
 ``ω_top = min(1.25 ω_max, π/dt)`` with ``ω_max`` the highest undamped frequency
 (above it the response has hardly any content, except the input fed
 through, whose peaks are at samples).  ``R`` is capped so that ``H`` on the
-grid fits in :data:`H_BUDGET_BYTES`; the result says when the cap was hit
+grid fits in :data:`H_BUDGET_BYTES` and its solves take about
+:data:`SOLVE_BUDGET_SECONDS` at most (a cost model from the sizes); the result says when the cap was hit
 (:attr:`FFTInfo.peak_error`).  Displacements, drifts and damper deformations
 (smooth in time) have their peaks refined further by the parabola through the
 largest grid value and its neighbours (:meth:`HistoryResult._peak
@@ -113,6 +114,8 @@ PEAK_TOLERANCE = 5e-4
 H_BUDGET_BYTES = 512 * 2**20
 #: Most memory the spectra and histories of one history may take (bytes), checked before computing.
 MEMORY_LIMIT_BYTES = 2 * limits.MEMORY_BUDGET_BYTES
+#: Solve time the oversampling may take, by :func:`_seconds_per_solve` (s): caps ``R`` for large dense models.
+SOLVE_BUDGET_SECONDS = 10.0
 #: Most oversampling ever used.
 MAX_OVERSAMPLING = 64
 
@@ -192,8 +195,29 @@ def oversampling(model, dt: float, padded: int, requested: int | None = None):
             raise InputError("oversample", f"must be an integer 1..{MAX_OVERSAMPLING}, got {requested!r}")
     else:
         per_band = 16 * (padded // 2 + 1) * model.n
-        R = max(1, min(need, MAX_OVERSAMPLING, H_BUDGET_BYTES // max(per_band, 1)))
+        by_time = int(SOLVE_BUDGET_SECONDS // max((padded // 2 + 1) * _seconds_per_solve(model), 1e-300))
+        R = max(1, min(need, MAX_OVERSAMPLING, H_BUDGET_BYTES // max(per_band, 1), by_time))
     return R, omega_top, (omega_top * dt / R) ** 2 / 8.0
+
+
+def _seconds_per_solve(model) -> float:
+    """A model of the time one frequency's solve takes (s), from the sizes alone (deterministic).
+
+    Dense: an LU of n × n complex (8n³/3 flops at 2 GFlop/s) in a batch.  Sparse: a banded LU of
+    bandwidth ``b`` (8 n b² flops) plus the per-frequency overhead of assembling it (60 µs + 30 ns a DOF);
+    the bandwidth is that of ``K`` widened by the damper placements.
+    """
+    n = model.n
+    if not model.sparse:
+        return 8.0 * n**3 / 3.0 / 2e9 + 2e-6
+    K = model.structure.stiffness.tocoo()
+    band = int(np.max(np.abs(K.row - K.col))) if K.nnz else 0
+    for group in model.dampers:
+        for i, j in group.placements:
+            if i and j:
+                band = max(band, abs(i - j))
+    width = 2 * band + 1
+    return 8.0 * n * width**2 / 2e9 + 6e-5 + 3e-8 * n
 
 
 def _hat(z):
