@@ -26,8 +26,6 @@ newmark
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 
 from ..errors import InputError
@@ -103,9 +101,12 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
     else:
         if oversample is not None:
             raise InputError("oversample", "is for method fft")
-        if importlib.util.find_spec(f"{__name__}.newmark") is None:
-            raise InputError("method", "newmark is not available")
-        from .newmark import newmark_response
+        try:
+            from .newmark import newmark_response
+        except ModuleNotFoundError as err:  # only the module itself missing, not something it imports
+            if err.name != f"{__name__}.newmark":
+                raise
+            raise InputError("method", "newmark is not available") from None
 
         a = record.acceleration
         if extend > 0:
