@@ -332,3 +332,22 @@ def test_newmark_dispatch(chopra, monkeypatch):
     assert np.all(seen["tail"] == 0)
     assert res.method == "newmark" and res.window == pytest.approx(chopra.duration + 1.0)
     assert res.peaks["absolute_acceleration"][0] == pytest.approx(chopra.pga)
+
+
+@pytest.mark.parametrize("eps", [1e-4, 1e-6])
+def test_wrap_error_estimate_is_met_and_tight(monkeypatch, eps):
+    """The documented bound |error| ≤ ε/(1 − ε) sup|y(t ≥ T_p)|: an undamped oscillator (whose response never
+    decays, so the bound is reached) with a coarse ε."""
+    import vedamp.history.frequency_domain as fd
+
+    monkeypatch.setattr(fd, "WRAP_EPSILON", eps)
+    m, w, a0 = 1.0, 2 * math.pi, 1.0
+    # a step for 10.5 periods: it ends at x = −2 a0/ω², ẋ = 0, so the free vibration afterwards has amplitude
+    # 2 a0/ω² (up to the last step's ramp): sup |y(t ≥ T_p)| = 2 a0/ω²
+    rec = GroundMotion.from_array(np.full(1051, a0), 0.01)
+    res = time_history(sdof_model(m, m * w**2), rec, oversample=16)
+    exact = -(a0 / w**2) * (1 - np.cos(w * res.time))
+    sup = 2 * a0 / w**2
+    err = np.max(np.abs(res.displacement[:, 0] - exact))
+    assert err <= eps / (1 - eps) * sup * 1.05
+    assert err >= 0.05 * eps * sup  # and not far below it: the estimate is the error's size
