@@ -42,8 +42,9 @@ whatever the decay of the structure: a lightly damped mode, the algebraic tail
 response stays bounded) need no longer padding.  The price is the factor
 ``e^{σt} ≤ e^{σ T_out} ≤ ε^{−1/2} = 1e5`` by which the window's rounding errors
 are multiplied (about 1e-11 of the peak).  ``tests/test_history_fft.py``
-checks both: an undamped oscillator against Duhamel's closed form, and the
-same response with twice the padding.
+checks both: an undamped oscillator against Duhamel's closed form (with a
+coarse ε = 1e-4 or 1e-6 its error is ε·sup|y| to 0.1 %: the bound is met and
+tight), and a lightly damped fractional oscillator with a longer window.
 
 Oversampling and peaks between samples
 --------------------------------------
