@@ -564,6 +564,7 @@ def main(argv=None):
 
 # Commands in modules of their own register themselves on import (their modules import this one).
 from . import cli_fit  # noqa: E402,F401  (registers command)
+from . import cli_history  # noqa: E402,F401  (registers command)
 from . import cli_design  # noqa: E402,F401  (registers command)
 from . import cli_random  # noqa: E402,F401  (registers command)
 from . import cli_report  # noqa: E402,F401  (registers command)
