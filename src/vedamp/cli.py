@@ -403,15 +403,30 @@ def _local_executor(workers: int, quiet: bool):
               help="Do not look for labels that hand over to another branch between neighbouring temperatures "
                    "(faster on coarse grids; the branch_switch column then stays empty).")
 @spectrum_options(required=False)
+@click.option("--record", "record_path", default=None, metavar="FILE",
+              help="Ground-motion record (PEER .AT2 or CSV): adds its peak responses as columns.")
+@click.option("--record-units", "record_units", type=click.Choice(["g", "m/s2"]), default=None,
+              help="Units of the record's values (required where the file does not say).")
+@click.option("--record-scale", "record_scale", type=float, default=1.0, show_default=True,
+              help="Factor applied to the record.")
+@click.option("--record-dt", "record_dt", type=float, default=None, metavar="DT",
+              help="Time step of a one-column record, s.")
+@click.option("--record-extend", "record_extend", type=float, default=0.0, show_default=True, metavar="SECONDS",
+              help="Seconds of quiet after the record over which peaks are taken.")
+@click.option("--record-method", "record_method", type=click.Choice(["fft", "newmark"]), default="fft",
+              show_default=True, help="Time-history method of the --record columns.")
 def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error, track,
-          no_switch_check, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration, peak_factor):
+          no_switch_check, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration, peak_factor,
+          record_path, record_units, record_scale, record_dt, record_extend, record_method):
     """Sweep MODEL over temperatures and any model parameters.
 
     CSV columns: the varied parameters, temperature, omega_1..n,
     damping_ratio_1..n, sum_of_drifts (n = K with --lowest K); with
     --spectrum also rms_drift_1..n, rms_drift_max, expected_peak_drift_max,
     rms_absolute_acceleration_max, rms_damper_force_max (random response, SI
-    units); then branch_switch where a mode's label hands over to another
+    units); with --record also peak_drift_1..n, peak_drift_max,
+    peak_absolute_acceleration_max, peak_base_shear, peak_damper_force_max
+    (time history from rest, SI units); then branch_switch where a mode's label hands over to another
     branch, and status where a point was skipped (--output files always have
     both, and a fingerprint).
     """
@@ -428,6 +443,15 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
 
         response = RandomColumns(spectrum_from_options(spectrum, S0, omega_g, zeta_g, omega_f, zeta_f),
                                  *peak_from_options(peak_factor, duration))
+    if record_path is None:
+        for option, value, default in (("--record-units", record_units, None), ("--record-scale", record_scale, 1.0),
+                                       ("--record-dt", record_dt, None), ("--record-extend", record_extend, 0.0),
+                                       ("--record-method", record_method, "fft")):
+            if value != default:
+                raise InputError(option, "needs --record FILE")
+    else:
+        response = _record_columns(model, record_path, record_units, record_scale, record_dt, record_extend,
+                                   record_method, response)
 
     if resume and output is None:
         raise InputError("--resume", "needs --output FILE")
@@ -471,7 +495,7 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         _out(result.table())
     if targets is not None and response is not None:
         result.plot(plot_path, quantities=("omega_1", "damping_ratio_1", *response.plot_columns),
-                    title=f"vedamp sweep of {os.path.basename(model)} under {response.spectrum.describe()}")
+                    title=f"vedamp sweep of {os.path.basename(model)} under {response.describe()}")
     elif targets is not None:
         result.plot(plot_path, title=f"vedamp sweep of {os.path.basename(model)} (first two modes; "
                                      f"γ > 1: overdamped pair)")
@@ -481,6 +505,29 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
     if result.skipped:
         click.echo(f"vedamp: {result.skipped} of {len(result)} points skipped (see the status column)", err=True)
         sys.exit(EXIT_SOLVER_ERROR)
+
+
+def _record_columns(model_path, path, units, scale, dt, extend, method, random_columns):
+    """The sweep response of ``--record`` (with the ``--spectrum`` one before it, if any)."""
+    from .history.records import read_record
+    from .history.sweep import HistoryColumns
+
+    if not (extend >= 0 and extend < float("inf")):
+        raise InputError("--record-extend", f"must be a number of seconds >= 0, got {extend:g}")
+    if os.path.abspath(path) == os.path.abspath(model_path):
+        raise InputError("--record", "is the model file")
+    try:
+        record = read_record(path, units=units, scale=scale, dt=dt)
+    except InputError as err:
+        field = {"units": "--record-units", "scale": "--record-scale", "dt": "--record-dt",
+                 "record": "--record"}.get(err.field, err.field)  # else the file's name
+        raise InputError(field, err.message) from None
+    columns = HistoryColumns(record, method, float(extend))
+    if random_columns is None:
+        return columns
+    from .studies import CombinedResponse
+
+    return CombinedResponse((random_columns, columns))
 
 
 @cli.command()

@@ -28,6 +28,10 @@ LABELS = {
     "expected_peak_drift_max": "largest expected peak drift [m]",
     "rms_absolute_acceleration_max": "largest RMS absolute floor acceleration [m/s²]",
     "rms_damper_force_max": "largest RMS damper force [N]",
+    "peak_drift_max": "largest peak drift under the record [m]",
+    "peak_absolute_acceleration_max": "largest peak absolute floor acceleration [m/s²]",
+    "peak_base_shear": "peak base shear [N]",
+    "peak_damper_force_max": "largest peak damper force [N]",
 }
 
 

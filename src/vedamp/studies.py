@@ -532,6 +532,10 @@ class CombinedResponse:
     def columns(self, model) -> list[str]:
         return [c for p in self.parts for c in p.columns(model)]
 
+    def describe(self) -> str:
+        """The parts' descriptions (for a figure's title)."""
+        return " and ".join(p.describe() for p in self.parts if hasattr(p, "describe"))
+
     def __call__(self, model, temperature) -> dict:
         out = {}
         for p in self.parts:

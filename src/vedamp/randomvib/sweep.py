@@ -69,6 +69,10 @@ class RandomColumns:
             out["rms_damper_force_max"] = float(np.max(rms["damper_force"]))
         return out
 
+    def describe(self) -> str:
+        """A few words for a figure's title."""
+        return self.spectrum.describe()
+
     def key(self) -> str:
         """The settings exactly (for the sweep's fingerprint)."""
         return f"random|{self.spectrum.key()}|{self.peak_method}|{self.duration!r}"
