@@ -1,0 +1,189 @@
+"""The springpot's memory: convolution quadrature of ``D^α`` and its fast history sum.
+
+A springpot's force ``c D^α δ`` (Riemann–Liouville = Caputo from rest) is
+discretised on a uniform grid ``t_n = n h`` by a convolution quadrature
+(Lubich 1986)::
+
+    D^α u(t_n)  ≈  h^(−α) Σ_{j=0..n} w_j u_{n−j}
+
+with the weights ``w_j`` the Taylor coefficients of ``δ(ζ)^α``, ``δ`` the
+generating function of a linear multistep method:
+
+``"trapezoidal"`` (default, order 2)
+    ``δ(ζ) = 2 (1 − ζ)/(1 + ζ)`` (the trapezoidal rule, Tustin).  The weights
+    ``w_j = 2^α ω_j`` follow from ``(1 − ζ²) F' = −2α F`` for
+    ``F = ((1 − ζ)/(1 + ζ))^α``: ``ω_0 = 1``, ``ω_1 = −2α``,
+    ``(j + 1) ω_{j+1} = −2α ω_j + (j − 1) ω_{j−1}``.  At α = 1 they are
+    ``2, −4, 4, −4, …``: exactly the velocity of the trapezoidal rule (and of
+    Newmark's average-acceleration method) from rest.  Error ``O(h²)`` at a
+    fixed ``t > 0`` for functions that start like ``t^k``, ``k ≥ 1`` (the
+    response from rest starts like ``t²``).
+``"grunwald"`` (order 1)
+    ``δ(ζ) = 1 − ζ`` (backward Euler): the Grünwald–Letnikov weights
+    ``w_0 = 1``, ``w_j = w_{j−1} (1 − (α + 1)/j)``.  Error ``O(h)``.
+
+The **history sum** ``H_n = Σ_{j=1..n} w_j u_{n−j}`` is what a time stepper
+needs at step ``n`` (the term ``w_0 u_n`` goes into its effective stiffness).
+:class:`MemorySum` computes it online (``u_n`` becomes known only after
+``H_n`` was used) either directly, ``O(N²)`` operations for ``N`` steps, or by
+the blocked FFT scheme of Hairer, Lubich and Schlichte (1985):
+the triangle of pairs ``(k, n)``, ``k < n``, is split dyadically; the pairs
+inside a leaf block of ``base`` steps are summed directly, every other pair
+belongs to exactly one square ``k ∈ [t − b, t)``, ``n ∈ [t, t + b)`` with
+``t/b`` odd, which is added by one FFT of length ``2b`` the moment ``u_{t−1}``
+is known.  Cost ``O(N log² N)``; it equals the direct sum to rounding
+(relative 1e-13 or better).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["SCHEMES", "cq_weights", "fractional_derivative", "MemorySum"]
+
+#: Generating functions, and the order of each.
+SCHEMES = {"trapezoidal": 2, "grunwald": 1}
+
+
+def cq_weights(alpha: float, count: int, scheme: str = "trapezoidal") -> np.ndarray:
+    """Convolution-quadrature weights ``w_0 … w_{count−1}`` of ``D^α`` (dimensionless).
+
+    ``D^α u(t_n) ≈ h^(−α) Σ_j w_j u_{n−j}``; see the module notes.
+
+    Parameters
+    ----------
+    alpha : float
+        Order of the derivative, 0 < α ≤ 1 (any real α ≥ 0 works).
+    count : int
+        Number of weights.
+    scheme : {"trapezoidal", "grunwald"}
+    """
+    if scheme not in SCHEMES:
+        raise ValueError(f"unknown scheme {scheme!r}; expected one of {', '.join(SCHEMES)}")
+    count = int(count)
+    w = np.empty(max(count, 2))
+    a = float(alpha)
+    if scheme == "grunwald":
+        w[0] = 1.0
+        j = np.arange(1, len(w))
+        w[1:] = np.cumprod(1.0 - (a + 1.0) / j)
+        return w[:count]
+    w[0], w[1] = 1.0, -2.0 * a
+    for j in range(1, len(w) - 1):
+        w[j + 1] = (-2.0 * a * w[j] + (j - 1) * w[j - 1]) / (j + 1)
+    return (2.0**a * w)[:count]
+
+
+def fractional_derivative(u, dt: float, alpha: float, scheme: str = "trapezoidal") -> np.ndarray:
+    """``D^α u`` at every sample of ``u`` (``u_0`` at ``t = 0``, values from rest), by the CQ.
+
+    Offline form (all samples known): one FFT convolution.
+
+    Parameters
+    ----------
+    u : array_like, shape (N,) or (N, m)
+    dt : float
+        Sample spacing ``h``, s.
+    alpha : float
+    scheme : {"trapezoidal", "grunwald"}
+
+    Returns
+    -------
+    ndarray, shape of ``u``
+        Units of ``u`` per s^α.
+    """
+    from scipy.signal import fftconvolve
+
+    u = np.asarray(u, dtype=float)
+    w = cq_weights(alpha, len(u), scheme)
+    shape = (len(u),) + (1,) * (u.ndim - 1)
+    return dt**-alpha * fftconvolve(u, w.reshape(shape), axes=0)[: len(u)]
+
+
+class MemorySum:
+    """Online history sums ``H_n = Σ_{j=1..n} w_j u_{n−j}`` of a vector sequence ``u_n``.
+
+    Use: for ``n = 0, 1, …``: ``H = mem.history(n)`` (needs ``u_0 … u_{n−1}``
+    pushed), then ``mem.push(u_n)``.
+
+    Parameters
+    ----------
+    weights : ndarray, shape (≥ steps,)
+        ``w_0, w_1, …`` (from :func:`cq_weights`); ``w_0`` is not used here.
+        For the fast sum, weights beyond ``steps`` are computed when needed
+        only if ``alpha``/``scheme`` are given; otherwise the given ones are
+        zero-padded (the padded entries never reach an ``H_n`` with
+        ``n < steps``).
+    steps : int
+        Number of sums that will be asked for (``n < steps``).
+    width : int
+        Length ``m`` of each ``u_n``.
+    fast : bool
+        Blocked FFT sum (``O(N log² N)``) if True, the direct ``O(N²)`` sum
+        otherwise.
+    base : int
+        Leaf block of the fast sum (a power of two), summed directly.
+    """
+
+    def __init__(self, weights, steps: int, width: int, fast: bool = True, base: int = 32):
+        self.steps = int(steps)
+        self.width = int(width)
+        self.fast = bool(fast)
+        self.base = int(base)
+        if self.base < 1 or self.base & (self.base - 1):
+            raise ValueError(f"base must be a power of two, got {base}")
+        w = np.asarray(weights, dtype=float)
+        if len(w) < self.steps:
+            raise ValueError(f"need at least {self.steps} weights, got {len(w)}")
+        self._w = w[: max(self.steps, 1)].copy()
+        self._wrev = self._w[::-1].copy()  # direct sum: w_n … w_1 against u_0 … u_{n−1}
+        self._u = np.zeros((max(self.steps, 1), self.width))
+        self._h = np.zeros((max(self.steps, 1), self.width)) if self.fast else None
+        self._count = 0
+        self._spectra: dict = {}
+
+    def history(self, n: int) -> np.ndarray:
+        """``H_n``, shape (width,); ``u_0 … u_{n−1}`` must have been pushed."""
+        if n != self._count:
+            raise ValueError(f"history({n}) asked after {self._count} values were pushed")
+        if n == 0:
+            return np.zeros(self.width)
+        if not self.fast:
+            return self._wrev[len(self._wrev) - n - 1 : len(self._wrev) - 1] @ self._u[:n]
+        start = (n // self.base) * self.base
+        out = self._h[n].copy()
+        if start < n:
+            # pairs inside the leaf block: u_start … u_{n−1} with w_{n−start} … w_1
+            out += self._wrev[len(self._wrev) - 1 - (n - start) : len(self._wrev) - 1] @ self._u[start:n]
+        return out
+
+    def push(self, u) -> None:
+        """Append ``u_n`` (the next value of the sequence)."""
+        t = self._count
+        if t >= self.steps:
+            raise ValueError(f"more than {self.steps} values pushed")
+        self._u[t] = u
+        self._count = t = t + 1
+        if not self.fast or t % self.base or t >= self.steps:
+            return
+        # the square k ∈ [t − b, t), n ∈ [t, t + b) with t/b odd
+        s = t // self.base
+        b = self.base * (s & -s)
+        self._add_square(t, b)
+
+    def _spectrum(self, b: int) -> np.ndarray:
+        spec = self._spectra.get(b)
+        if spec is None:
+            seg = np.zeros(2 * b)
+            part = self._w[1 : 2 * b]
+            seg[: len(part)] = part  # u[m] = w_{m+1}; weights past the last step are never needed
+            spec = np.fft.rfft(seg)
+            self._spectra[b] = spec
+        return spec
+
+    def _add_square(self, t: int, b: int) -> None:
+        stop = min(t + b, self.steps)
+        block = self._u[t - b : t]
+        conv = np.fft.irfft(np.fft.rfft(block, 2 * b, axis=0) * self._spectrum(b)[:, None], 2 * b, axis=0)
+        # H_{t+i} += Σ_j w_{b+i−j} u_{t−b+j} = conv[b − 1 + i]
+        self._h[t:stop] += conv[b - 1 : b - 1 + (stop - t)]

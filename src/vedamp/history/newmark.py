@@ -1,0 +1,444 @@
+"""Time stepping: Newmark's average-acceleration method with fractional memory.
+
+The equation of motion of a model relative to the ground, from rest, is::
+
+    M q̈ + C q̇ + K q + Σ_r e_r F_r + Σ_l B_l(d/dt) A_l q = −M r a_g(t)
+
+with ``F_r = B_r(d/dt) δ_r`` the force of damper ``r`` and ``δ_r = e_rᵀ q``
+its deformation.  In the time domain every damper network is expanded into
+its elements (:func:`expand_network`): a parallel link puts its members
+between the same two nodes, a series link of ``m`` members adds ``m − 1``
+massless internal nodes (the damper's internal degrees of freedom; an inerter
+next to one gives it mass).  Springs go into ``K``, dashpots (springpots of
+order 1) into ``C``, inerters into ``M``, and each springpot of order α < 1
+adds a fractional term ``Lᵀ c D^α (L x)`` on the deformation of its element.
+A pole-free layer ``B_l(s) = Σ_j a_j s^(e_j)`` adds ``a_j A_l`` to ``K``,
+``C``, ``M`` (``e_j`` = 0, 1, 2) or a fractional term; a layer whose ``B_l``
+has poles (a series link) is refused, naming ``layers[l]``.
+
+The augmented system is integrated by Newmark's method with γ = 1/2,
+β = 1/4 (average acceleration: unconditionally stable, second order, no
+numerical damping).  ``D^α`` at ``t_{n+1}`` is the convolution quadrature of
+:mod:`vedamp.history.memory` (trapezoidal generating function, second order,
+the same rule as Newmark's velocity), ``h^(−α) (w_0 u_{n+1} + H_{n+1})``:
+``w_0 h^(−α)`` joins the effective stiffness, the history sum ``H_{n+1}``
+(the fast blocked-FFT sum) the load.  Without springpots of order below 1
+no memory is involved: it is the classical Newmark method.  The effective
+stiffness is factorised once (dense LU, or one sparse LU for sparse models).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..polynomials import exponent_key
+from ..rheology import Inerter, Parallel, Series, Spring, Springpot
+from .memory import MemorySum, cq_weights
+from .raw import RawHistory
+
+__all__ = ["Element", "expand_network", "TimeDomainSystem", "time_domain_system", "newmark_response"]
+
+
+@dataclass(frozen=True)
+class Element:
+    """One element of an expanded network between two local nodes.
+
+    Local nodes: 0 is the damper's first terminal (``i``), 1 its second
+    (``j``), 2, 3, … internal nodes.  The element's deformation is
+    ``u_b − u_a``.
+
+    Attributes
+    ----------
+    kind : str
+        ``"spring"`` (N/m), ``"dashpot"`` (N·s/m), ``"springpot"``
+        (N·s^α/m) or ``"inerter"`` (kg).
+    value : float
+        Its parameter, in those units.
+    alpha : float
+        Order of a springpot (1 otherwise).
+    a, b : int
+        Local nodes it joins.
+    """
+
+    kind: str
+    value: float
+    alpha: float
+    a: int
+    b: int
+
+
+def expand_network(network, a: int = 0, b: int = 1, next_node: int = 2) -> tuple[list, int]:
+    """The elements of ``network`` between local nodes ``a`` and ``b``, with internal nodes from ``next_node``.
+
+    Elements with a zero parameter are left out (they transmit nothing).
+
+    Returns
+    -------
+    (list of Element, int)
+        The elements and the next free node number.
+    """
+    if isinstance(network, Spring):
+        return ([Element("spring", network.k, 1.0, a, b)] if network.k else []), next_node
+    if isinstance(network, Springpot):
+        if not network.c:
+            return [], next_node
+        kind = "dashpot" if network.alpha == 1.0 else "springpot"
+        return [Element(kind, network.c, float(network.alpha), a, b)], next_node
+    if isinstance(network, Inerter):
+        return ([Element("inerter", network.b, 1.0, a, b)] if network.b else []), next_node
+    if isinstance(network, Parallel):
+        out = []
+        for child in network.children:
+            items, next_node = expand_network(child, a, b, next_node)
+            out += items
+        return out, next_node
+    if isinstance(network, Series):
+        kids = network.children
+        nodes = [a] + list(range(next_node, next_node + len(kids) - 1)) + [b]
+        next_node += len(kids) - 1
+        out = []
+        for k, child in enumerate(kids):
+            items, next_node = expand_network(child, nodes[k], nodes[k + 1], next_node)
+            out += items
+        return out, next_node
+    raise TypeError(f"no time-domain form for network {network!r}")
+
+
+@dataclass
+class TimeDomainSystem:
+    """The augmented second-order system of a model at one temperature.
+
+    ``M ẍ + C ẋ + K x + Σ_t G_t D^(α_t) (R_t x) = f(t)``, ``x = (q, internal)``.
+
+    Attributes
+    ----------
+    n : int
+        Structural DOFs (the first ``n`` of ``x``).
+    size : int
+        All DOFs.
+    M, C, K : ndarray or scipy.sparse csr matrix, shape (size, size)
+        kg, N·s/m, N/m (inerters in ``M``, dashpots in ``C``, springs in ``K``).
+    load : ndarray, shape (size,)
+        ``−M_s r`` (structural mass times influence, zero on internal DOFs):
+        ``f(t) = load · a_g(t)``, N per m/s².
+    fractional : list of (float, matrix, matrix)
+        ``(α, G, R)`` per distinct order: ``R`` (m × size) maps ``x`` to the
+        springpot (or layer) deformations, ``G`` (size × m) their
+        ``D^α`` back to forces.
+    deformation : matrix, shape (p, n)
+        ``E^T``: damper deformations from ``q``.
+    force : tuple of matrices
+        ``(Fx, Fv, Fa, [S_t])``: the damper forces are
+        ``Fx x + Fv ẋ + Fa ẍ + Σ_t S_t D^(α_t)(R_t x)``.
+    sparse : bool
+    """
+
+    n: int
+    size: int
+    M: object
+    C: object
+    K: object
+    load: np.ndarray
+    fractional: list
+    deformation: object
+    force: tuple
+    sparse: bool
+
+
+def _shift_rows(model, temperature):
+    T = model.resolve_temperature(temperature)
+    rows = model.shift_factors(None if T is None else [float(T)])
+    return rows[:, 0]
+
+
+def time_domain_system(model, temperature=None) -> TimeDomainSystem:
+    """Expand ``model`` into the augmented system :class:`TimeDomainSystem` at ``temperature`` (°C).
+
+    Raises
+    ------
+    InputError
+        ``layers[l].network`` when a layer's ``B`` has poles (a series link:
+        not handled in the time domain).
+    """
+    import scipy.sparse as sp
+
+    st = model.structure
+    n = model.n
+    shifts = _shift_rows(model, temperature)
+    G = len(model.dampers)
+
+    # element rows over x: local node 0 -> DOF i, 1 -> DOF j, k >= 2 -> an internal DOF
+    rows, cols, vals = [], [], []
+    info = []  # (kind, value, alpha, placement index, attached to terminal j)
+    size = n
+    placement = 0
+    for g, group in enumerate(model.dampers):
+        network = group.network.shifted(shifts[g]) if shifts[g] != 1.0 else group.network
+        elements, nodes = expand_network(network)
+        for pl in group.placements:
+            i, j = int(pl[0]), int(pl[1])
+            dof = {0: i - 1 if i else None, 1: j - 1 if j else None}
+            for k in range(2, nodes):
+                dof[k] = size + k - 2
+            size += nodes - 2
+            for el in elements:
+                e = len(info)
+                for node, sign in ((el.b, 1.0), (el.a, -1.0)):
+                    if dof[node] is not None:
+                        rows.append(e)
+                        cols.append(dof[node])
+                        vals.append(sign)
+                info.append((el.kind, el.value, el.alpha, placement, el.b == 1))
+            placement += 1
+    p = placement
+    count = len(info)
+    L = sp.csr_matrix((vals, (rows, cols)), shape=(count, size))
+    kinds = np.array([x[0] for x in info], dtype=object)
+    value = np.array([x[1] for x in info], dtype=float)
+    alpha = np.array([x[2] for x in info], dtype=float)
+    owner = np.array([x[3] for x in info], dtype=int)
+    at_j = np.array([x[4] for x in info], dtype=bool)
+
+    def pad(A):
+        A = sp.csr_matrix(A)
+        if A.shape == (size, size):
+            return A
+        A = A.tocoo()
+        return sp.csr_matrix((A.data, (A.row, A.col)), shape=(size, size))
+
+    def part(kind):
+        sel = kinds == kind
+        Ls = L[np.flatnonzero(sel)]
+        return Ls.T @ sp.diags(value[sel]) @ Ls, sel
+
+    Ms, _ = part("inerter")
+    Cs, _ = part("dashpot")
+    Ks, _ = part("spring")
+    M = pad(st.mass) + Ms
+    C = (pad(st.damping) if st.damping is not None else sp.csr_matrix((size, size))) + Cs
+    K = pad(st.stiffness) + Ks
+
+    # damper forces: elements attached to terminal j (F = B(d/dt) δ, positive resisting δ > 0)
+    def force_rows(kind):
+        sel = np.flatnonzero((kinds == kind) & at_j)
+        S = sp.csr_matrix((value[sel], (owner[sel], np.arange(len(sel)))), shape=(p, len(sel)))
+        return S @ L[sel]
+
+    Fx, Fv, Fa = force_rows("spring"), force_rows("dashpot"), force_rows("inerter")
+
+    fractional, selectors = [], []
+    pots = np.flatnonzero(kinds == "springpot")
+    for a in sorted({exponent_key(x) for x in alpha[pots]}):
+        sel = pots[np.abs(alpha[pots] - a) < 1e-12]
+        R = L[sel]
+        fractional.append([float(alpha[sel[0]]), (R.T @ sp.diags(value[sel])).tocsr(), R])
+        S = sp.csr_matrix((value[sel] * at_j[sel], (owner[sel], np.arange(len(sel)))), shape=(p, len(sel)))
+        selectors.append(S)
+
+    for l, layer in enumerate(model.layers):
+        row = G + l
+        network = layer.network.shifted(shifts[row]) if shifts[row] != 1.0 else layer.network
+        if network.has_poles:
+            raise InputError(f"layers[{l + 1}].network",
+                             f"{network.to_text()[:60]} has poles (a series link): the time-domain methods take "
+                             f"only pole-free layer laws (springs, dashpots, springpots, inerters in parallel); "
+                             f"use --method fft, or model it as a damper group")
+        A = pad(layer.matrix)
+        num, _ = network.coefficients()
+        for e, coef in num.items():
+            if e == 0.0:
+                K = K + coef * A
+            elif e == 1.0:
+                C = C + coef * A
+            elif e == 2.0:
+                M = M + coef * A
+            else:
+                support = np.flatnonzero(np.asarray(abs(A).sum(axis=1)).ravel())
+                R = sp.csr_matrix((np.ones(len(support)), (np.arange(len(support)), support)),
+                                  shape=(len(support), size))
+                Gl = (coef * A[:, support]).tocsr()
+                fractional.append([float(e), Gl, R])
+                selectors.append(sp.csr_matrix((p, len(support))))
+
+    load = np.zeros(size)
+    load[:n] = -(st.mass @ st.ground_influence)
+    E = np.column_stack([grp.location(n) for grp in model.dampers]) if model.dampers else np.zeros((n, 0))
+    sparse = bool(model.sparse)
+    conv = (lambda A: sp.csr_matrix(A)) if sparse else (lambda A: np.asarray(A.toarray() if sp.issparse(A) else A))
+    return TimeDomainSystem(
+        n=n, size=size, M=conv(M), C=conv(C), K=conv(K), load=load,
+        fractional=[(a, conv(Gt), conv(Rt)) for a, Gt, Rt in fractional],
+        deformation=conv(sp.csr_matrix(E.T)),
+        force=(conv(Fx), conv(Fv), conv(Fa), [conv(S) for S in selectors]),
+        sparse=sparse,
+    )
+
+
+def _factorise(A, sparse: bool):
+    """A solver for ``A x = b`` from one factorisation."""
+    if sparse:
+        import scipy.sparse.linalg as spla
+
+        lu = spla.splu(A.tocsc())
+        return lu.solve
+    import scipy.linalg as sla
+
+    lu = sla.lu_factor(A, check_finite=False)
+    return lambda b: sla.lu_solve(lu, b, check_finite=False)
+
+
+def _ground(ground_acceleration, dt, n_steps, substeps):
+    try:
+        ag = np.asarray(ground_acceleration, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("record", "the ground acceleration must be numbers") from None
+    if ag.ndim != 1 or len(ag) == 0:
+        raise InputError("record", f"the ground acceleration must be a non-empty 1-D array, got shape {ag.shape}")
+    if not np.all(np.isfinite(ag)):
+        raise InputError("record", "the ground acceleration has a NaN or infinite sample")
+    try:
+        dt = float(dt)
+    except (TypeError, ValueError):
+        raise InputError("dt", f"must be a number, got {dt!r}") from None
+    if not (np.isfinite(dt) and dt > 0):
+        raise InputError("dt", f"must be a positive number of seconds, got {dt!r}")
+    steps = len(ag) if n_steps is None else int(n_steps)
+    if steps < 1:
+        raise InputError("n_steps", f"must be at least 1, got {n_steps!r}")
+    if int(substeps) != substeps or substeps < 1:
+        raise InputError("substeps", f"must be a positive integer, got {substeps!r}")
+    substeps = int(substeps)
+    coarse = np.zeros(steps)
+    coarse[: min(steps, len(ag))] = ag[:steps]
+    if substeps == 1:
+        return coarse, dt
+    # the record is piecewise linear between its samples
+    fine = np.arange((steps - 1) * substeps + 1) / substeps
+    return np.interp(fine, np.arange(steps), coarse), dt / substeps
+
+
+def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=None, *,
+                     substeps: int = 1, fast_memory: bool = True, scheme: str = "trapezoidal") -> RawHistory:
+    """Response from rest to a ground acceleration by Newmark's average-acceleration method.
+
+    Parameters
+    ----------
+    model : Model
+        Any vedamp model (shear frame or matrices, any damper networks,
+        pole-free layers).
+    ground_acceleration : array_like, shape (N,)
+        Samples ``a_g(t_k)``, m/s², at ``t_k = k dt`` from ``t = 0``.
+    dt : float
+        Sample spacing, s.
+    temperature : float, optional
+        °C; the model's default if omitted.  Springpots see ``c → a_T^α c``.
+    n_steps : int, optional
+        Number of output instants (``N`` by default); beyond the record the
+        ground is at rest (quiet extension), fewer truncates.
+    substeps : int
+        Newmark steps per sample interval (the record is taken as piecewise
+        linear between samples); the output is at every step, spacing
+        ``dt / substeps``.
+    fast_memory : bool
+        The blocked-FFT history sum (default) or the direct ``O(N²)`` one
+        (reference).
+    scheme : {"trapezoidal", "grunwald"}
+        Convolution quadrature of ``D^α`` (:mod:`vedamp.history.memory`).
+
+    Returns
+    -------
+    RawHistory
+        ``method = "newmark"``.
+
+    Raises
+    ------
+    InputError
+        Bad record or step (``record``, ``dt``, ``n_steps``, ``substeps``), a
+        layer with poles (``layers[l].network``), a singular effective
+        stiffness.
+    """
+    ag, h = _ground(ground_acceleration, dt, n_steps, substeps)
+    sys = time_domain_system(model, temperature)
+    N = len(ag)
+    M, C, K = sys.M, sys.C, sys.K
+    c0, c2 = 4.0 / h**2, 2.0 / h  # 1/(βh²), γ/(βh)
+    terms = []
+    Keff = K + c2 * C + c0 * M
+    for a, Gt, Rt in sys.fractional:
+        w = cq_weights(a, max(N, 2), scheme)
+        scale = h**-a
+        Keff = Keff + (scale * w[0]) * (Gt @ Rt)
+        terms.append((Gt, Rt, scale, w[0], MemorySum(w, N, Rt.shape[0], fast=fast_memory)))
+    diag = Keff.diagonal() if sys.sparse else np.diag(Keff)
+    if np.any(diag <= 0):
+        k = int(np.flatnonzero(diag <= 0)[0])
+        where = f"DOF {k + 1}" if k < sys.n else f"internal DOF {k - sys.n + 1} of a damper"
+        raise InputError("dampers", f"the effective stiffness has no entry at {where}: a node no element holds")
+    try:
+        solve = _factorise(Keff, sys.sparse)
+    except (RuntimeError, ValueError, np.linalg.LinAlgError) as err:
+        raise InputError("model", f"the Newmark effective stiffness is singular ({err})") from None
+
+    size, n = sys.size, sys.n
+    x = np.zeros(size)
+    v = np.zeros(size)
+    acc = np.zeros(size)
+    if ag[0] != 0.0:
+        acc = _initial_acceleration(M, sys.load * ag[0], sys.sparse)
+    Fx, Fv, Fa, sel = sys.force
+    p = sys.deformation.shape[0]
+    out_q = np.zeros((N, n))
+    out_a = np.zeros((N, n))
+    out_f = np.zeros((N, p))
+    out_a[0] = acc[:n]
+    if p:
+        out_f[0] = Fa @ acc
+    for _, Rt, _, _, mem in terms:
+        mem.push(np.zeros(Rt.shape[0]))
+    for k in range(1, N):
+        rhs = sys.load * ag[k] + M @ (c0 * x + (4.0 / h) * v + acc) + C @ (c2 * x + v)
+        hist = []
+        for Gt, Rt, scale, w0, mem in terms:
+            H = mem.history(k)
+            hist.append(H)
+            rhs -= Gt @ (scale * H)
+        x_new = solve(rhs)
+        a_new = c0 * (x_new - x) - (4.0 / h) * v - acc
+        v = v + 0.5 * h * (acc + a_new)
+        x, acc = x_new, a_new
+        out_q[k] = x[:n]
+        out_a[k] = acc[:n]
+        if p:
+            f = Fx @ x + Fv @ v + Fa @ acc
+        for (Gt, Rt, scale, w0, mem), H, S in zip(terms, hist, sel):
+            y = Rt @ x
+            mem.push(y)
+            if p:
+                f = f + S @ (scale * (w0 * y + H))
+        if p:
+            out_f[k] = f
+    time = np.arange(N) * h
+    deformation = out_q @ (sys.deformation.T.toarray() if sys.sparse else sys.deformation.T)
+    return RawHistory(time=time, displacement=out_q, acceleration=out_a, ground_acceleration=ag,
+                      damper_deformation=deformation, damper_force=out_f, method="newmark")
+
+
+def _initial_acceleration(M, f0, sparse):
+    """``M a = f0`` on the DOFs that carry mass (the others' accelerations never enter: zero)."""
+    diag = M.diagonal() if sparse else np.diag(M)
+    live = np.flatnonzero(diag != 0)
+    a = np.zeros(len(f0))
+    try:
+        if sparse:
+            import scipy.sparse.linalg as spla
+
+            a[live] = spla.splu(M[live][:, live].tocsc()).solve(f0[live])
+        else:
+            a[live] = np.linalg.solve(M[np.ix_(live, live)], f0[live])
+    except (RuntimeError, np.linalg.LinAlgError):
+        raise InputError("structure.mass", "is singular on the DOFs that carry mass: the initial acceleration "
+                                           "under a nonzero first ground-acceleration sample is undefined") from None
+    return a
