@@ -103,29 +103,31 @@ def fractional_derivative(u, dt: float, alpha: float, scheme: str = "trapezoidal
 class MemorySum:
     """Online history sums ``H_n = Σ_{j=1..n} w_j u_{n−j}`` of a vector sequence ``u_n``.
 
-    Use: for ``n = 0, 1, …``: ``H = mem.history(n)`` (needs ``u_0 … u_{n−1}``
-    pushed), then ``mem.push(u_n)``.
+    Use: ``H_1 = mem.advance(u_0)``, ``H_2 = mem.advance(u_1)``, … (push
+    ``u_n``, get ``H_{n+1}``; ``H_0 = 0``), or the two halves
+    :meth:`history` and :meth:`push`.
 
     Parameters
     ----------
     weights : ndarray, shape (≥ steps,)
         ``w_0, w_1, …`` (from :func:`cq_weights`); ``w_0`` is not used here.
-        For the fast sum, weights beyond ``steps`` are computed when needed
-        only if ``alpha``/``scheme`` are given; otherwise the given ones are
-        zero-padded (the padded entries never reach an ``H_n`` with
-        ``n < steps``).
     steps : int
-        Number of sums that will be asked for (``n < steps``).
+        Number of values ``u_0 … u_{steps−1}`` (sums ``H_n``, ``n < steps``).
     width : int
         Length ``m`` of each ``u_n``.
     fast : bool
         Blocked FFT sum (``O(N log² N)``) if True, the direct ``O(N²)`` sum
-        otherwise.
+        (one BLAS matrix-vector product of growing length per step) otherwise.
     base : int
-        Leaf block of the fast sum (a power of two), summed directly.
+        Leaf block of the fast sum (a power of two), summed directly; the
+        squares of the dyadic split up to :data:`TOEPLITZ_UP_TO` steps wide
+        are dense Toeplitz products, wider ones FFTs.
     """
 
-    def __init__(self, weights, steps: int, width: int, fast: bool = True, base: int = 32):
+    #: Widest square of the dyadic split added as a dense Toeplitz product (cheaper than an FFT there).
+    TOEPLITZ_UP_TO = 64
+
+    def __init__(self, weights, steps: int, width: int, fast: bool = True, base: int = 128):
         self.steps = int(steps)
         self.width = int(width)
         self.fast = bool(fast)
@@ -135,27 +137,30 @@ class MemorySum:
         w = np.asarray(weights, dtype=float)
         if len(w) < self.steps:
             raise ValueError(f"need at least {self.steps} weights, got {len(w)}")
-        self._w = w[: max(self.steps, 1)].copy()
-        self._wrev = self._w[::-1].copy()  # direct sum: w_n … w_1 against u_0 … u_{n−1}
-        self._u = np.zeros((max(self.steps, 1), self.width))
-        self._h = np.zeros((max(self.steps, 1), self.width)) if self.fast else None
+        L = max(self.steps, 1)
+        self._w = w[:L].copy()
+        self._wrev = self._w[::-1].copy()  # _wrev[L−1−j] = w_j
+        self._last = L - 1
+        self._u = np.zeros((L, self.width))
+        self._h = np.zeros((L, self.width)) if self.fast else None
         self._count = 0
         self._spectra: dict = {}
 
+    def _sum(self, n: int) -> np.ndarray:
+        """``H_n`` once ``u_0 … u_{n−1}`` are in (n ≥ 1)."""
+        if not self.fast:
+            return self._wrev[self._last - n : self._last] @ self._u[:n]
+        start = n - n % self.base
+        if start == n:
+            return self._h[n].copy()
+        # pairs inside the leaf block: u_start … u_{n−1} with w_{n−start} … w_1
+        return self._h[n] + self._wrev[self._last - (n - start) : self._last] @ self._u[start:n]
+
     def history(self, n: int) -> np.ndarray:
-        """``H_n``, shape (width,); ``u_0 … u_{n−1}`` must have been pushed."""
+        """``H_n``, shape (width,); exactly ``u_0 … u_{n−1}`` must have been pushed."""
         if n != self._count:
             raise ValueError(f"history({n}) asked after {self._count} values were pushed")
-        if n == 0:
-            return np.zeros(self.width)
-        if not self.fast:
-            return self._wrev[len(self._wrev) - n - 1 : len(self._wrev) - 1] @ self._u[:n]
-        start = (n // self.base) * self.base
-        out = self._h[n].copy()
-        if start < n:
-            # pairs inside the leaf block: u_start … u_{n−1} with w_{n−start} … w_1
-            out += self._wrev[len(self._wrev) - 1 - (n - start) : len(self._wrev) - 1] @ self._u[start:n]
-        return out
+        return np.zeros(self.width) if n == 0 else self._sum(n)
 
     def push(self, u) -> None:
         """Append ``u_n`` (the next value of the sequence)."""
@@ -164,26 +169,58 @@ class MemorySum:
             raise ValueError(f"more than {self.steps} values pushed")
         self._u[t] = u
         self._count = t = t + 1
-        if not self.fast or t % self.base or t >= self.steps:
-            return
-        # the square k ∈ [t − b, t), n ∈ [t, t + b) with t/b odd
-        s = t // self.base
-        b = self.base * (s & -s)
-        self._add_square(t, b)
+        if self.fast and not t % self.base and t < self.steps:
+            # the square k ∈ [t − b, t), n ∈ [t, t + b) with t/b odd
+            s = t // self.base
+            self._add_square(t, self.base * (s & -s))
 
-    def _spectrum(self, b: int) -> np.ndarray:
-        spec = self._spectra.get(b)
-        if spec is None:
-            seg = np.zeros(2 * b)
-            part = self._w[1 : 2 * b]
-            seg[: len(part)] = part  # u[m] = w_{m+1}; weights past the last step are never needed
-            spec = np.fft.rfft(seg)
-            self._spectra[b] = spec
-        return spec
+    def advance(self, u) -> np.ndarray | None:
+        """Push ``u_n`` and return ``H_{n+1}`` (None after the last value).
+
+        The same as :meth:`push` then :meth:`history`, written out: this is
+        the per-step cost of a time stepper.
+        """
+        t = self._count
+        steps = self.steps
+        if t >= steps:
+            raise ValueError(f"more than {steps} values pushed")
+        U = self._u
+        U[t] = u
+        self._count = t = t + 1
+        if t >= steps:
+            return None
+        last = self._last
+        if not self.fast:
+            return self._wrev[last - t : last] @ U[:t]
+        r = t % self.base
+        if r:
+            return self._h[t] + self._wrev[last - r : last] @ U[t - r : t]
+        s = t // self.base
+        self._add_square(t, self.base * (s & -s))
+        return self._h[t].copy()
+
+    def _operator(self, b: int):
+        op = self._spectra.get(b)
+        if op is None:
+            if b <= self.TOEPLITZ_UP_TO:
+                # T[i, j] = w_{b+i−j}, i, j < b (indices past the last step never reach a sum: zero)
+                idx = b + np.arange(b)[:, None] - np.arange(b)[None, :]
+                op = np.where(idx < len(self._w), self._w[np.minimum(idx, len(self._w) - 1)], 0.0)
+            else:
+                seg = np.zeros(2 * b)
+                part = self._w[1 : 2 * b]
+                seg[: len(part)] = part  # seg[m] = w_{m+1}
+                op = np.fft.rfft(seg)[:, None]
+            self._spectra[b] = op
+        return op
 
     def _add_square(self, t: int, b: int) -> None:
         stop = min(t + b, self.steps)
         block = self._u[t - b : t]
-        conv = np.fft.irfft(np.fft.rfft(block, 2 * b, axis=0) * self._spectrum(b)[:, None], 2 * b, axis=0)
+        op = self._operator(b)
+        if b <= self.TOEPLITZ_UP_TO:
+            self._h[t:stop] += (op @ block)[: stop - t]
+            return
+        conv = np.fft.irfft(np.fft.rfft(block, 2 * b, axis=0) * op, 2 * b, axis=0)
         # H_{t+i} += Σ_j w_{b+i−j} u_{t−b+j} = conv[b − 1 + i]
         self._h[t:stop] += conv[b - 1 : b - 1 + (stop - t)]

@@ -396,14 +396,10 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
     out_a[0] = acc[:n]
     if p:
         out_f[0] = Fa @ acc
-    for _, Rt, _, _, mem in terms:
-        mem.push(np.zeros(Rt.shape[0]))
+    hist = [mem.advance(np.zeros(Rt.shape[0])) for _, Rt, _, _, mem in terms]  # H_1 from u_0 = 0
     for k in range(1, N):
         rhs = sys.load * ag[k] + M @ (c0 * x + (4.0 / h) * v + acc) + C @ (c2 * x + v)
-        hist = []
-        for Gt, Rt, scale, w0, mem in terms:
-            H = mem.history(k)
-            hist.append(H)
+        for (Gt, _, scale, _, _), H in zip(terms, hist):
             rhs -= Gt @ (scale * H)
         x_new = solve(rhs)
         a_new = c0 * (x_new - x) - (4.0 / h) * v - acc
@@ -413,11 +409,11 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
         out_a[k] = acc[:n]
         if p:
             f = Fx @ x + Fv @ v + Fa @ acc
-        for (Gt, Rt, scale, w0, mem), H, S in zip(terms, hist, sel):
+        for i, ((Gt, Rt, scale, w0, mem), S) in enumerate(zip(terms, sel)):
             y = Rt @ x
-            mem.push(y)
             if p:
-                f = f + S @ (scale * (w0 * y + H))
+                f = f + S @ (scale * (w0 * y + hist[i]))
+            hist[i] = mem.advance(y)  # H_{k+1}
         if p:
             out_f[k] = f
     time = np.arange(N) * h
