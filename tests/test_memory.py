@@ -105,3 +105,19 @@ def test_memory_sum_refuses_misuse():
         MemorySum(cq_weights(0.5, 4), 4, 1, base=3)
     with pytest.raises(ValueError, match="scheme"):
         cq_weights(0.5, 4, "simpson")
+
+
+def test_advance_is_push_then_history():
+    steps, width = 777, 3
+    rng = np.random.default_rng(5)
+    u = rng.standard_normal((steps, width))
+    w = cq_weights(0.75, steps)
+    a = MemorySum(w, steps, width, base=16)
+    b = MemorySum(w, steps, width, base=16)
+    brute = np.array([np.convolve(w, u[:, c])[:steps] for c in range(width)]).T - w[0] * u
+    for n in range(steps - 1):
+        h_adv = a.advance(u[n])
+        b.push(u[n])
+        np.testing.assert_allclose(h_adv, b.history(n + 1), rtol=0, atol=1e-13)
+        np.testing.assert_allclose(h_adv, brute[n + 1], rtol=0, atol=1e-12 * np.max(np.abs(brute)))
+    assert a.advance(u[-1]) is None

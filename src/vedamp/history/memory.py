@@ -145,6 +145,17 @@ class MemorySum:
         self._h = np.zeros((L, self.width)) if self.fast else None
         self._count = 0
         self._spectra: dict = {}
+        if self.fast:
+            # the current leaf block: row 0 the accumulated H_t, rows 1..r its values u_start … u_{t−1};
+            # leaf row r of the weights: [1, w_r, …, w_1, 0 …], so that H_t is one product
+            B = self.base
+            self._leaf = np.zeros((B + 1, self.width))
+            table = np.zeros((B, B + 1))
+            table[:, 0] = 1.0
+            for r in range(1, B):
+                if r <= self._last:
+                    table[r, 1 : r + 1] = self._wrev[self._last - r : self._last]
+            self._table = table
 
     def _sum(self, n: int) -> np.ndarray:
         """``H_n`` once ``u_0 … u_{n−1}`` are in (n ≥ 1)."""
@@ -169,6 +180,8 @@ class MemorySum:
             raise ValueError(f"more than {self.steps} values pushed")
         self._u[t] = u
         self._count = t = t + 1
+        if self.fast and t % self.base:
+            self._leaf[t % self.base] = u
         if self.fast and not t % self.base and t < self.steps:
             # the square k ∈ [t − b, t), n ∈ [t, t + b) with t/b odd
             s = t // self.base
@@ -189,12 +202,15 @@ class MemorySum:
         self._count = t = t + 1
         if t >= steps:
             return None
-        last = self._last
         if not self.fast:
+            last = self._last
             return self._wrev[last - t : last] @ U[:t]
         r = t % self.base
+        leaf = self._leaf
         if r:
-            return self._h[t] + self._wrev[last - r : last] @ U[t - r : t]
+            leaf[r] = u
+            leaf[0] = self._h[t]
+            return self._table[r] @ leaf
         s = t // self.base
         self._add_square(t, self.base * (s & -s))
         return self._h[t].copy()

@@ -336,12 +336,16 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
     temperature : float, optional
         °C; the model's default if omitted.  Springpots see ``c → a_T^α c``.
     n_steps : int, optional
-        Number of output instants (``N`` by default); beyond the record the
-        ground is at rest (quiet extension), fewer truncates.
+        Number of sample instants ``t_k = k dt`` to cover (``N`` by default);
+        beyond the record the ground is at rest (quiet extension), fewer
+        truncates.
     substeps : int
         Newmark steps per sample interval (the record is taken as piecewise
         linear between samples); the output is at every step, spacing
-        ``dt / substeps``.
+        ``dt / substeps``: ``(n_steps − 1) · substeps + 1`` instants.  Under
+        El Centro (dt = 0.01 s) the paper's frame has peak drifts within
+        0.2 % of the continuous response with 1, 0.05 % with 2 and 0.015 %
+        with 4 substeps (second order).
     fast_memory : bool
         The blocked-FFT history sum (default) or the direct ``O(N²)`` one
         (reference).
