@@ -289,3 +289,33 @@ def test_bad_input_is_named(ag, dt, field):
     with pytest.raises(InputError) as err:
         newmark_response(paper_model("V"), ag, dt)
     assert err.value.field == field
+
+
+def test_memory_budget_is_checked_before_allocating(monkeypatch):
+    from vedamp import limits
+
+    monkeypatch.setattr(limits, "MEMORY_BUDGET_BYTES", 10_000)
+    with pytest.raises(InputError) as err:
+        newmark_response(paper_model("V", alpha=0.5), np.zeros(1000), 0.01)
+    assert err.value.field == "n_steps"
+
+
+def test_standard_linear_solid_with_a_massless_internal_node_against_state_space():
+    # FZ at α = 1: spring G0 ∥ (spring G∞−G0 in series with a dashpot): a massless internal node
+    G0, Ginf, tau = 2e5, 8e5, 0.05
+    arm, c = Ginf - G0, (Ginf - G0) * tau
+    m, k = 5000.0, 2.6e6
+    model = Model(shear_frame([m], [k]), [DamperGroup(FZ(G0, Ginf, 1.0, tau), [(0, 1)])])
+    t, ag = _record(dt=0.01, duration=4.0)
+    # state (x, v, F): m x'' = -m a_g - (k + G0) x - F;  F' = arm v - (arm / c) F  (the Maxwell arm's force)
+    A = np.array([[0.0, 1.0, 0.0], [-(k + G0) / m, 0.0, -1.0 / m], [0.0, arm, -arm / c]])
+    B = np.array([[0.0], [-1.0], [0.0]])
+    errors = []
+    for sub in (4, 8):  # a lightly damped mode at 26 rad/s, driven near resonance: h = 1.25 ms
+        res = newmark_response(model, ag, 0.01, substeps=sub)
+        _, y, _ = lsim((A, B, np.eye(3), np.zeros((3, 1))), np.interp(res.time, t, ag), res.time)
+        errors.append(np.max(np.abs(res.displacement[:, 0] - y[:, 0])) / np.max(np.abs(y[:, 0])))
+        force = G0 * y[:, 0] + y[:, 2]
+        assert np.max(np.abs(res.damper_force[:, 0] - force)) < 5e-3 * np.max(np.abs(force))
+    assert errors[1] < 1e-3
+    assert 1.8 < np.log2(errors[0] / errors[1]) < 2.2

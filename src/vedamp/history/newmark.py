@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import limits
 from ..errors import InputError
 from ..polynomials import exponent_key
 from ..rheology import Inerter, Parallel, Series, Spring, Springpot
@@ -369,6 +370,12 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
     N = len(ag)
     M, C, K = sys.M, sys.C, sys.K
     c0, c2 = 4.0 / h**2, 2.0 / h  # 1/(βh²), γ/(βh)
+    memory_width = sum(Rt.shape[0] for _, _, Rt in sys.fractional)
+    need = 8 * N * (2 * sys.n + 2 * sys.deformation.shape[0] + (2 if fast_memory else 1) * memory_width)
+    if need > limits.MEMORY_BUDGET_BYTES:
+        raise InputError("n_steps", f"{N} steps of this model need {need / 2**30:.1f} GiB for the histories and the "
+                                    f"springpot memory, more than the budget of "
+                                    f"{limits.MEMORY_BUDGET_BYTES / 2**30:.0f} GiB: shorten the record or the steps")
     terms = []
     Keff = K + c2 * C + c0 * M
     for a, Gt, Rt in sys.fractional:
