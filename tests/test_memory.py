@@ -71,7 +71,7 @@ def test_fractional_derivative_of_a_sine_converges():
     assert abs(approx - exact) < 2e-3
 
 
-@pytest.mark.parametrize("steps,width,base", [(1, 1, 32), (7, 2, 4), (1000, 3, 32), (3333, 2, 8), (4096, 1, 64)])
+@pytest.mark.parametrize("steps,width,base", [(1, 1, 32), (7, 2, 4), (50, 2, 1), (300, 1, 128), (1000, 3, 32), (3333, 2, 8), (4096, 1, 64)])
 def test_fast_sum_equals_the_direct_sum(steps, width, base):
     rng = np.random.default_rng(steps)
     u = rng.standard_normal((steps, width))
@@ -107,13 +107,14 @@ def test_memory_sum_refuses_misuse():
         cq_weights(0.5, 4, "simpson")
 
 
-def test_advance_is_push_then_history():
+@pytest.mark.parametrize("base", [1, 16, 128])
+def test_advance_is_push_then_history(base):
     steps, width = 777, 3
     rng = np.random.default_rng(5)
     u = rng.standard_normal((steps, width))
     w = cq_weights(0.75, steps)
-    a = MemorySum(w, steps, width, base=16)
-    b = MemorySum(w, steps, width, base=16)
+    a = MemorySum(w, steps, width, base=base)  # advance: the leaf as one product
+    b = MemorySum(w, steps, width, base=base)
     brute = np.array([np.convolve(w, u[:, c])[:steps] for c in range(width)]).T - w[0] * u
     for n in range(steps - 1):
         h_adv = a.advance(u[n])

@@ -146,15 +146,17 @@ class MemorySum:
         self._count = 0
         self._spectra: dict = {}
         if self.fast:
-            # the current leaf block: row 0 the accumulated H_t, rows 1..r its values u_start … u_{t−1};
-            # leaf row r of the weights: [1, w_r, …, w_1, 0 …], so that H_t is one product
+            # the current leaf block [start, start + B): rows 0..B−1 hold the accumulated squares
+            # h_start … h_{start+B−1} (final once the block starts: later squares reach later blocks only),
+            # rows B..2B−1 its values u_start …; row r of the table, [e_r, w_r, …, w_1, 0 …], gives
+            # H_{start+r} as one product
             B = self.base
-            self._leaf = np.zeros((B + 1, self.width))
-            table = np.zeros((B, B + 1))
-            table[:, 0] = 1.0
+            self._leaf = np.zeros((2 * B, self.width))
+            table = np.zeros((B, 2 * B))
             for r in range(1, B):
+                table[r, r] = 1.0
                 if r <= self._last:
-                    table[r, 1 : r + 1] = self._wrev[self._last - r : self._last]
+                    table[r, B : B + r] = self._wrev[self._last - r : self._last]
             self._table = table
 
     def _sum(self, n: int) -> np.ndarray:
@@ -180,12 +182,13 @@ class MemorySum:
             raise ValueError(f"more than {self.steps} values pushed")
         self._u[t] = u
         self._count = t = t + 1
-        if self.fast and t % self.base:
-            self._leaf[t % self.base] = u
+        if self.fast:
+            self._leaf[self.base + (t - 1) % self.base] = u
         if self.fast and not t % self.base and t < self.steps:
             # the square k ∈ [t − b, t), n ∈ [t, t + b) with t/b odd
             s = t // self.base
             self._add_square(t, self.base * (s & -s))
+            self._start_leaf(t)
 
     def advance(self, u) -> np.ndarray | None:
         """Push ``u_n`` and return ``H_{n+1}`` (None after the last value).
@@ -205,15 +208,20 @@ class MemorySum:
         if not self.fast:
             last = self._last
             return self._wrev[last - t : last] @ U[:t]
-        r = t % self.base
+        B = self.base
+        r = t % B
         leaf = self._leaf
+        leaf[B + (r - 1) % B] = u
         if r:
-            leaf[r] = u
-            leaf[0] = self._h[t]
             return self._table[r] @ leaf
-        s = t // self.base
-        self._add_square(t, self.base * (s & -s))
+        s = t // B
+        self._add_square(t, B * (s & -s))
+        self._start_leaf(t)
         return self._h[t].copy()
+
+    def _start_leaf(self, t: int) -> None:
+        stop = min(t + self.base, self.steps)
+        self._leaf[: stop - t] = self._h[t:stop]
 
     def _operator(self, b: int):
         op = self._spectra.get(b)
