@@ -319,3 +319,22 @@ def test_standard_linear_solid_with_a_massless_internal_node_against_state_space
         assert np.max(np.abs(res.damper_force[:, 0] - force)) < 5e-3 * np.max(np.abs(force))
     assert errors[1] < 1e-3
     assert 1.8 < np.log2(errors[0] / errors[1]) < 2.2
+
+
+def test_one_matrix_recurrence_equals_the_step_by_step_loop(monkeypatch):
+    from vedamp.history import newmark
+
+    M, Kf, _ = _frame_matrices(3)
+    C = 1e-3 * Kf
+    e = np.array([1.0, 0.0, 0.0])
+    model = Model(Structure(M, Kf, C, influence=[1.0, 1.0, 0.5]),
+                  [DamperGroup(KsB(K0, C0, B1, 0.5), [(0, 1), (1, 2)]), DamperGroup(V(C0, 0.3), [(2, 3)]),
+                   DamperGroup(FZ(1e5, 4e5, 0.75, 0.1), [(0, 3)])],
+                  layers=[Layer(Springpot(1e4, 0.5), np.outer(e, e))])
+    t, ag = _record(dt=0.01, duration=3.0)
+    dense = newmark_response(model, ag, 0.01, temperature=5.0)
+    monkeypatch.setattr(newmark, "DENSE_STEP_BYTES", 0)
+    loop = newmark_response(model, ag, 0.01, temperature=5.0)
+    for name in ("displacement", "acceleration", "damper_deformation", "damper_force"):
+        a, b = getattr(dense, name), getattr(loop, name)
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b)), name

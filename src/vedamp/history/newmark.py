@@ -407,6 +407,9 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
     out_a[0] = acc[:n]
     if p:
         out_f[0] = Fa @ acc
+    if not sys.sparse and 24 * size * N <= DENSE_STEP_BYTES:
+        out_q, out_a, out_f = _dense_steps(sys, terms, ag, h, lambda B: solve(B), acc)
+        return _raw(sys, ag, h, out_q, out_a, out_f)
     hist = [mem.advance(np.zeros(Rt.shape[0])) for _, Rt, _, _, mem in terms]  # H_1 from u_0 = 0
     for k in range(1, N):
         rhs = sys.load * ag[k] + M @ (c0 * x + (4.0 / h) * v + acc) + C @ (c2 * x + v)
@@ -427,10 +430,68 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
             hist[i] = mem.advance(y)  # H_{k+1}
         if p:
             out_f[k] = f
-    time = np.arange(N) * h
+    return _raw(sys, ag, h, out_q, out_a, out_f)
+
+
+def _raw(sys, ag, h, out_q, out_a, out_f) -> RawHistory:
+    time = np.arange(len(ag)) * h
     deformation = out_q @ (sys.deformation.T.toarray() if sys.sparse else sys.deformation.T)
     return RawHistory(time=time, displacement=out_q, acceleration=out_a, ground_acceleration=ag,
                       damper_deformation=deformation, damper_force=out_f, method="newmark")
+
+
+#: Largest state history (N steps × 3 × DOFs × 8 bytes) the dense path keeps: it then steps with one matrix.
+DENSE_STEP_BYTES = 64 * 2**20
+
+
+def _dense_steps(sys, terms, ag, h, solve, acc0):
+    """The Newmark recurrence of a small dense system as one matrix: ``z_{k+1} = Φ z_k + γ a_g − Σ Ψ_t H_t``.
+
+    ``z = (x, ẋ, ẍ)``.  Newmark's step ``x' = K_eff⁻¹ (S z + f − Σ G_t h^−α H_t)`` with
+    ``S = [c0 M + c2 C, (4/h) M + C, M]``, then ``ẍ' = c0 (x' − x) − (4/h) ẋ − ẍ`` and
+    ``ẋ' = (2/h)(x' − x) − ẋ``, is linear in ``z``: ``z' = A z + b x'``.  Algebraically the same
+    method as the general loop (to rounding), with a few matrix products per step.
+
+    Returns
+    -------
+    (ndarray, ndarray, ndarray)
+        Displacements (N, n), accelerations (N, n), damper forces (N, p).
+    """
+    s, n, N = sys.size, sys.n, len(ag)
+    M, C = sys.M, sys.C
+    c0, c2 = 4.0 / h**2, 2.0 / h
+    I = np.eye(s)
+    Z = np.zeros((s, s))
+    S = np.hstack([c0 * M + c2 * C, (4.0 / h) * M + C, M])
+    A = np.block([[Z, Z, Z], [-c2 * I, -I, Z], [-c0 * I, -(4.0 / h) * I, -I]])
+    b = np.vstack([I, c2 * I, c0 * I])
+    Phi = A + b @ solve(S)
+    gamma = b @ solve(sys.load)
+    psi = [b @ solve(scale * np.asarray(Gt)) for Gt, _, scale, _, _ in terms]
+    Fx, Fv, Fa, sel = sys.force
+    Fz = np.hstack([Fx + sum((scale * w0) * (S_t @ Rt) for (_, Rt, scale, w0, _), S_t in zip(terms, sel)),
+                    Fv, Fa]) if sys.deformation.shape[0] else None
+    states = np.zeros((N, 3 * s))
+    states[0, 2 * s:] = acc0
+    used = [np.zeros((N, Rt.shape[0])) for _, Rt, _, _, _ in terms]  # H_t at each step
+    hist = [mem.advance(np.zeros(Rt.shape[0])) for _, Rt, _, _, mem in terms]
+    z = states[0].copy()
+    pairs = list(zip(terms, psi, used))
+    for k in range(1, N):
+        z = Phi @ z
+        z += ag[k] * gamma
+        for (_, Ps, U), H in zip(pairs, hist):
+            z -= Ps @ H
+            U[k] = H
+        for i, ((_, Rt, _, _, mem), _, _) in enumerate(pairs):  # z is complete: advance every memory
+            hist[i] = mem.advance(Rt @ z[:s])
+        states[k] = z
+    forces = np.zeros((N, sys.deformation.shape[0]))
+    if Fz is not None:
+        forces = states @ Fz.T
+        for (_, _, scale, _, _), S_t, U in zip(terms, sel, used):
+            forces += U @ (scale * S_t).T
+    return states[:, :n].copy(), states[:, 2 * s : 2 * s + n].copy(), forces
 
 
 def _initial_acceleration(M, f0, sparse):
