@@ -2,7 +2,7 @@
 
 The paper's five-storey frame with a fractional KsB damper (α = 0.5) in every storey, at 20 °C, under
 El Centro 1940 (RSN6, 5372 samples at 0.01 s) integrated with four Newmark steps per sample interval:
-N = 20 001 steps.  Measured in one run, interleaved, best of ``--repeats``:
+N = 20 001 steps.  Measured in one run, alternately, best of ``--repeats``:
 
 1. the whole time history (``newmark_response``) with the fast sum and with the direct sum;
 2. the memory sums alone: the same sequence of springpot deformations pushed through
@@ -11,7 +11,7 @@ N = 20 001 steps.  Measured in one run, interleaved, best of ``--repeats``:
 It prints the ratios (target: at least 10× for the memory sum) and the largest relative difference of
 the peak displacements, drifts and damper forces (target: below 1e-6).
 
-Run:  python benchmarks/bench_memory.py [--repeats 3] [--substeps 4] [--alpha 0.5]
+Run:  python benchmarks/bench_memory.py [--repeats 3] [--substeps 4] [--alpha 0.5] [--scaling]
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from vedamp.demo import paper_model
 from vedamp.history.memory import MemorySum, cq_weights
 from vedamp.history.newmark import newmark_response, time_domain_system
 
-RECORD = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "ground_motions" / "RSN6_IMPVALL.I_I-ELC180.AT2"
+RECORD = Path(__file__).resolve().parents[2] / "shared" / "data" / "ground_motions" / "RSN6_IMPVALL.I_I-ELC180.AT2"
 G = 9.80665
 
 
@@ -42,13 +42,18 @@ def read_at2(path: Path):
     return values * unit, dt
 
 
-def _best(fn, repeats):
-    best, out = np.inf, None
+def _best_pair(fa, fb, repeats):
+    """Best-of-``repeats`` times of two functions run alternately (a busy machine slows both alike)."""
+    ta = tb = np.inf
+    out_a = out_b = None
     for _ in range(repeats):
         t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
+        out_a = fa()
+        ta = min(ta, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        out_b = fb()
+        tb = min(tb, time.perf_counter() - t0)
+    return ta, out_a, tb, out_b
 
 
 def main(argv=None):
@@ -57,6 +62,7 @@ def main(argv=None):
     parser.add_argument("--substeps", type=int, default=4)
     parser.add_argument("--alpha", type=float, default=0.5)
     parser.add_argument("--record", type=Path, default=RECORD)
+    parser.add_argument("--scaling", action="store_true", help="also time the sums alone at 5000 and 2N steps")
     args = parser.parse_args(argv)
 
     ag, dt = read_at2(args.record)
@@ -66,29 +72,33 @@ def main(argv=None):
     print(f"paper frame, KsB alpha = {args.alpha:g} in every storey, {T:g} °C; El Centro {len(ag)} samples "
           f"at {dt:g} s, {args.substeps} steps per sample: N = {N} steps")
 
-    fast_time, fast = _best(lambda: newmark_response(model, ag, dt, T, substeps=args.substeps), args.repeats)
-    direct_time, direct = _best(lambda: newmark_response(model, ag, dt, T, substeps=args.substeps,
-                                                         fast_memory=False), args.repeats)
+    fast_time, fast, direct_time, direct = _best_pair(
+        lambda: newmark_response(model, ag, dt, T, substeps=args.substeps),
+        lambda: newmark_response(model, ag, dt, T, substeps=args.substeps, fast_memory=False), args.repeats)
 
-    # the memory sums alone, on the deformations of this very run
-    sys = time_domain_system(model, T)
-    (alpha, _, R), = sys.fractional
-    sizes = np.zeros((N, R.shape[0]))
-    # springpot deformations: R x needs the internal DOFs; rebuild them from the displacements is not possible,
-    # so drive the sums with a smooth sequence of the same size and scale (the cost does not depend on values)
-    rng = np.random.default_rng(0)
-    sizes[:] = np.cumsum(rng.standard_normal((N, R.shape[0])), axis=0) * 1e-4
-    w = cq_weights(alpha, N)
+    # the memory sums alone: the springpot deformations' sequence (width 5) driven through both sums; the cost
+    # does not depend on the values, so a random walk of the same size stands in for them
+    (alpha, _, R), = time_domain_system(model, T).fractional
+    width = R.shape[0]
 
-    def drive(fast_sum):
-        mem = MemorySum(w, N, R.shape[0], fast=fast_sum)
-        H = np.zeros_like(sizes)  # H_0 = 0
-        for k in range(N - 1):
-            H[k + 1] = mem.advance(sizes[k])
+    def drive(fast_sum, values, w):
+        mem = MemorySum(w, len(values), width, fast=fast_sum)
+        H = np.zeros_like(values)  # H_0 = 0
+        for k in range(len(values) - 1):
+            H[k + 1] = mem.advance(values[k])
         return H
 
-    mem_fast_time, H_fast = _best(lambda: drive(True), args.repeats)
-    mem_direct_time, H_direct = _best(lambda: drive(False), args.repeats)
+    rng = np.random.default_rng(0)
+    scaling = []
+    for steps in sorted({5000, N, 2 * N} if args.scaling else {N}):
+        values = np.cumsum(rng.standard_normal((steps, width)), axis=0) * 1e-4
+        w = cq_weights(alpha, steps)
+        tf, H_fast, td, H_direct = _best_pair(lambda: drive(True, values, w), lambda: drive(False, values, w),
+                                              args.repeats)
+        scaling.append((steps, tf, td))
+        if steps == N:
+            mem_fast_time, mem_direct_time = tf, td
+            sum_diff = float(np.max(np.abs(H_fast - H_direct)) / np.max(np.abs(H_direct)))
 
     def peaks(res):
         q = res.displacement
@@ -97,7 +107,6 @@ def main(argv=None):
 
     pf, pd = peaks(fast), peaks(direct)
     peak_diff = float(np.max(np.abs(pf - pd) / np.abs(pd)))
-    sum_diff = float(np.max(np.abs(H_fast - H_direct)) / np.max(np.abs(H_direct)))
     print(f"  time history, fast memory sum   : {fast_time:8.3f} s")
     print(f"  time history, direct O(N^2) sum : {direct_time:8.3f} s   ratio {direct_time / fast_time:6.1f}x")
     print(f"  memory sums alone, fast         : {mem_fast_time:8.3f} s")
@@ -106,6 +115,10 @@ def main(argv=None):
     print(f"  peaks (displacement, drift, damper force), largest relative difference: {peak_diff:.2e} "
           f"(target <= 1e-6); history sums: {sum_diff:.2e}")
     print(f"  peak top-floor displacement {pf[4] * 1e3:.3f} mm, peak storey-1 drift {pf[5] * 1e3:.3f} mm")
+    if args.scaling:
+        print("  memory sums alone:   N    fast [s]  direct [s]  ratio")
+        for steps, tf, td in scaling:
+            print(f"               {steps:7d}  {tf:8.3f}  {td:9.3f}  {td / tf:6.1f}x")
 
 
 if __name__ == "__main__":

@@ -71,7 +71,8 @@ def test_fractional_derivative_of_a_sine_converges():
     assert abs(approx - exact) < 2e-3
 
 
-@pytest.mark.parametrize("steps,width,base", [(1, 1, 32), (7, 2, 4), (50, 2, 1), (300, 1, 128), (1000, 3, 32), (3333, 2, 8), (4096, 1, 64)])
+@pytest.mark.parametrize("steps,width,base", [(1, 1, 32), (7, 2, 4), (50, 2, 1), (300, 1, 128), (1000, 3, 32),
+                                              (3333, 2, 8), (4096, 1, 64)])
 def test_fast_sum_equals_the_direct_sum(steps, width, base):
     rng = np.random.default_rng(steps)
     u = rng.standard_normal((steps, width))

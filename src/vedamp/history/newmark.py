@@ -25,6 +25,9 @@ the same rule as Newmark's velocity), ``h^(−α) (w_0 u_{n+1} + H_{n+1})``:
 (the fast blocked-FFT sum) the load.  Without springpots of order below 1
 no memory is involved: it is the classical Newmark method.  The effective
 stiffness is factorised once (dense LU, or one sparse LU for sparse models).
+A small dense system (state history up to :data:`DENSE_STEP_BYTES`) steps with
+one precomputed matrix, ``z_{k+1} = Φ z_k + γ a_g − Σ Ψ_t H_t`` for
+``z = (x, ẋ, ẍ)``: the same method, a few products per step.
 """
 
 from __future__ import annotations
