@@ -338,3 +338,20 @@ def test_one_matrix_recurrence_equals_the_step_by_step_loop(monkeypatch):
     for name in ("displacement", "acceleration", "damper_deformation", "damper_force"):
         a, b = getattr(dense, name), getattr(loop, name)
         assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b)), name
+
+
+@pytest.mark.parametrize("name", ["V", "KsB"])
+def test_adaptive_substeps_give_the_continuous_peaks_to_a_tenth_of_a_percent(name):
+    from vedamp.history.newmark import adaptive_newmark_response
+
+    t, ag = _record(dt=0.02, duration=8.0)  # a coarse record: several substeps are needed
+    raw, sub, estimate = adaptive_newmark_response(paper_model(name), ag, 0.02, temperature=T_REF, rtol=1e-3)
+    assert sub >= 2 and estimate <= 5e-4
+    fine = np.arange((len(ag) - 1) * 64 + 1) * 0.02 / 64  # the continuous response, densely sampled
+    exact = _state_space(name, fine, np.interp(fine, t, ag))
+
+    def peaks(q):
+        return np.abs(np.diff(np.concatenate([np.zeros((len(q), 1)), q], axis=1), axis=1)).max(0)
+
+    true = peaks(exact)
+    assert np.max(np.abs(peaks(raw.displacement) - true)) <= 1e-3 * np.max(true)

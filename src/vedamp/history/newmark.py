@@ -43,7 +43,8 @@ from ..rheology import Inerter, Parallel, Series, Spring, Springpot
 from .memory import MemorySum, cq_weights
 from .raw import RawHistory
 
-__all__ = ["Element", "expand_network", "TimeDomainSystem", "time_domain_system", "newmark_response"]
+__all__ = ["Element", "expand_network", "TimeDomainSystem", "time_domain_system", "newmark_response",
+           "adaptive_newmark_response"]
 
 
 @dataclass(frozen=True)
@@ -513,3 +514,60 @@ def _initial_acceleration(M, f0, sparse):
         raise InputError("structure.mass", "is singular on the DOFs that carry mass: the initial acceleration "
                                            "under a nonzero first ground-acceleration sample is undefined") from None
     return a
+
+
+def _peaks(raw: RawHistory) -> np.ndarray:
+    """Peak |displacement| per DOF, |drift| between consecutive DOFs and |damper force| (for the error test)."""
+    q = raw.displacement
+    parts = [np.abs(q).max(0), np.abs(np.diff(q, axis=1)).max(0) if q.shape[1] > 1 else np.zeros(0),
+             np.abs(raw.damper_deformation).max(0), np.abs(raw.damper_force).max(0)]
+    return np.concatenate(parts)
+
+
+def adaptive_newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=None, *,
+                              rtol: float = 1e-3, max_substeps: int = 64, **options):
+    """:func:`newmark_response` with substeps doubled until the peaks are converged to ``rtol``.
+
+    Runs 1, 2, 4, … substeps per sample.  Newmark and the convolution
+    quadrature are second order, so the error of the finer of two runs is
+    about a third of their difference (Richardson); sampling the output at
+    the finer spacing is included in that difference.  It stops when that
+    estimate, for every peak displacement, drift (between consecutive DOFs),
+    damper deformation and damper force, is at most ``rtol / 2`` of the
+    largest peak of its kind.
+
+    Parameters
+    ----------
+    rtol : float
+        Relative accuracy wanted of the peaks of the continuous response
+        (default 0.1 %).
+    max_substeps : int
+        Upper bound; reached, the last run is returned with its estimate.
+    **options
+        Passed on (``fast_memory``, ``scheme``).
+
+    Returns
+    -------
+    (RawHistory, int, float)
+        The finest run (output every ``dt / substeps``), its substeps and
+        the estimated relative error of its peaks.
+    """
+    previous = newmark_response(model, ground_acceleration, dt, temperature, n_steps, substeps=1, **options)
+    sub, estimate = 1, np.inf
+    while sub < max_substeps:
+        sub *= 2
+        current = newmark_response(model, ground_acceleration, dt, temperature, n_steps, substeps=sub, **options)
+        a, b = _peaks(previous), _peaks(current)
+        scale = np.maximum(np.abs(b), 1e-300)
+        # relative to the largest peak of the same kind (a node that hardly moves does not count alone)
+        kinds = np.split(np.arange(len(b)), np.cumsum([current.displacement.shape[1],
+                                                       max(current.displacement.shape[1] - 1, 0),
+                                                       current.damper_deformation.shape[1]]))
+        for idx in kinds:
+            if len(idx):
+                scale[idx] = max(np.max(np.abs(b[idx])), 1e-300)
+        estimate = float(np.max(np.abs(b - a) / scale) / 3.0) if len(b) else 0.0
+        previous = current
+        if estimate <= rtol / 2:
+            break
+    return previous, sub, estimate
