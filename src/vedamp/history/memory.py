@@ -16,8 +16,10 @@ generating function of a linear multistep method:
     ``(j + 1) ω_{j+1} = −2α ω_j + (j − 1) ω_{j−1}``.  At α = 1 they are
     ``2, −4, 4, −4, …``: exactly the velocity of the trapezoidal rule (and of
     Newmark's average-acceleration method) from rest.  Error ``O(h²)`` at a
-    fixed ``t > 0`` for functions that start like ``t^k``, ``k ≥ 1`` (the
-    response from rest starts like ``t²``).
+    fixed ``t > 0`` for functions that start like ``t^k``, ``k ≥ 2`` (the
+    response from rest starts like ``t²``, or ``t³`` when ``a_g(0) = 0``);
+    ``O(h)`` for one that starts like ``t`` (tests/test_memory.py measures
+    both against ``D^α t^k = Γ(k+1)/Γ(k+1−α) t^(k−α)``).
 ``"grunwald"`` (order 1)
     ``δ(ζ) = 1 − ζ`` (backward Euler): the Grünwald–Letnikov weights
     ``w_0 = 1``, ``w_j = w_{j−1} (1 − (α + 1)/j)``.  Error ``O(h)``.
@@ -30,9 +32,10 @@ the blocked FFT scheme of Hairer, Lubich and Schlichte (1985):
 the triangle of pairs ``(k, n)``, ``k < n``, is split dyadically; the pairs
 inside a leaf block of ``base`` steps are summed directly, every other pair
 belongs to exactly one square ``k ∈ [t − b, t)``, ``n ∈ [t, t + b)`` with
-``t/b`` odd, which is added by one FFT of length ``2b`` the moment ``u_{t−1}``
-is known.  Cost ``O(N log² N)``; it equals the direct sum to rounding
-(relative 1e-13 or better).
+``t/b`` odd, which is added by one FFT of length ``2b`` (a dense Toeplitz
+product when ``b`` is small) the moment ``u_{t−1}`` is known.  Cost
+``O(N log² N)``; it equals the direct sum to rounding (relative 1e-13 or
+better).
 """
 
 from __future__ import annotations

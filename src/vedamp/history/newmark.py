@@ -250,7 +250,7 @@ def time_domain_system(model, temperature=None) -> TimeDomainSystem:
             raise InputError(f"layers[{l + 1}].network",
                              f"{network.to_text()[:60]} has poles (a series link): the time-domain methods take "
                              f"only pole-free layer laws (springs, dashpots, springpots, inerters in parallel); "
-                             f"use --method fft, or model it as a damper group")
+                             f"use the frequency-domain method (--method fft), or make it a damper group")
         A = pad(layer.matrix)
         num, _ = network.coefficients()
         for e, coef in num.items():
