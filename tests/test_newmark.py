@@ -355,3 +355,27 @@ def test_adaptive_substeps_give_the_continuous_peaks_to_a_tenth_of_a_percent(nam
 
     true = peaks(exact)
     assert np.max(np.abs(peaks(raw.displacement) - true)) <= 1e-3 * np.max(true)
+
+
+@pytest.mark.parametrize("name", ["V", "K"])
+def test_fractional_frame_against_modal_laplace_solution(name):
+    # uniform storeys: K = k E Eᵀ and the dampers' c0 s^α E Eᵀ = (c0/k) s^α K are proportional, so each mode is
+    # an oscillator x'' + (c0/k_tot) ω² D^½ x + ω² x = −Γ a0, solved exactly in the Laplace domain
+    a0 = 1.0
+    M, Kf, E = _frame_matrices()
+    k_tot = STIFF + (K0 if name == "K" else 0.0)
+    lam, phi = np.linalg.eigh(np.linalg.solve(np.linalg.cholesky(M), np.linalg.solve(np.linalg.cholesky(M),
+                                                                                   (k_tot / STIFF) * Kf).T))
+    phi = np.linalg.solve(np.linalg.cholesky(M).T, phi)  # mass-normalised
+    gamma_modal = phi.T @ M @ np.ones(5)
+    errors = []
+    for h in (0.004, 0.002, 0.001):
+        N = int(round(1.5 / h)) + 1
+        res = newmark_response(paper_model(name, alpha=0.5), np.full(N, a0), h, temperature=T_REF)
+        t = res.time[1:]
+        exact = sum(np.outer(_fractional_step_exact(t, 1.0, C0 / k_tot * w2, w2, g * a0), phi[:, i])
+                    for i, (w2, g) in enumerate(zip(lam, gamma_modal)))
+        errors.append(np.max(np.abs(res.displacement[1:] - exact)) / np.max(np.abs(exact)))
+    order = np.log2(np.array(errors[:-1]) / errors[1:])
+    assert errors[-1] < 1e-4, errors
+    assert np.all(np.abs(order - 2.0) < 0.15), order
