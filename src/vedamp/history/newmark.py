@@ -159,8 +159,57 @@ def _shift_rows(model, temperature):
     return rows[:, 0]
 
 
+class _Dense:
+    """Matrix construction with numpy arrays (small dense models: scipy stays off the import path)."""
+
+    @staticmethod
+    def triplets(vals, rows, cols, shape):
+        out = np.zeros(shape)
+        np.add.at(out, (np.asarray(rows, dtype=int), np.asarray(cols, dtype=int)), vals)
+        return out
+
+    @staticmethod
+    def diag(v):
+        return np.diag(v)
+
+    @staticmethod
+    def padded(A, size):
+        A = np.asarray(A.toarray() if hasattr(A, "toarray") else A, dtype=float)
+        out = np.zeros((size, size))
+        out[: A.shape[0], : A.shape[1]] = A
+        return out
+
+    @staticmethod
+    def final(A):
+        return np.asarray(A)
+
+
+class _Sparse:
+    """Matrix construction with scipy.sparse (csr)."""
+
+    def __init__(self):
+        import scipy.sparse as sp
+
+        self.sp = sp
+
+    def triplets(self, vals, rows, cols, shape):
+        return self.sp.csr_matrix((vals, (rows, cols)), shape=shape)
+
+    def diag(self, v):
+        return self.sp.diags(v)
+
+    def padded(self, A, size):
+        A = self.sp.coo_matrix(A)
+        return self.sp.csr_matrix((A.data, (A.row, A.col)), shape=(size, size))
+
+    def final(self, A):
+        return self.sp.csr_matrix(A)
+
+
 def time_domain_system(model, temperature=None) -> TimeDomainSystem:
     """Expand ``model`` into the augmented system :class:`TimeDomainSystem` at ``temperature`` (°C).
+
+    Held sparse (csr) for sparse models, as numpy arrays otherwise.
 
     Raises
     ------
@@ -168,8 +217,8 @@ def time_domain_system(model, temperature=None) -> TimeDomainSystem:
         ``layers[l].network`` when a layer's ``B`` has poles (a series link:
         not handled in the time domain).
     """
-    import scipy.sparse as sp
-
+    sparse = bool(model.sparse)
+    mk = _Sparse() if sparse else _Dense()
     st = model.structure
     n = model.n
     shifts = _shift_rows(model, temperature)
@@ -200,37 +249,29 @@ def time_domain_system(model, temperature=None) -> TimeDomainSystem:
             placement += 1
     p = placement
     count = len(info)
-    L = sp.csr_matrix((vals, (rows, cols)), shape=(count, size))
+    L = mk.triplets(vals, rows, cols, (count, size))
     kinds = np.array([x[0] for x in info], dtype=object)
     value = np.array([x[1] for x in info], dtype=float)
     alpha = np.array([x[2] for x in info], dtype=float)
     owner = np.array([x[3] for x in info], dtype=int)
     at_j = np.array([x[4] for x in info], dtype=bool)
 
-    def pad(A):
-        A = sp.csr_matrix(A)
-        if A.shape == (size, size):
-            return A
-        A = A.tocoo()
-        return sp.csr_matrix((A.data, (A.row, A.col)), shape=(size, size))
-
     def part(kind):
-        sel = kinds == kind
-        Ls = L[np.flatnonzero(sel)]
-        return Ls.T @ sp.diags(value[sel]) @ Ls, sel
+        sel = np.flatnonzero(kinds == kind)
+        Ls = L[sel]
+        return Ls.T @ mk.diag(value[sel]) @ Ls
 
-    Ms, _ = part("inerter")
-    Cs, _ = part("dashpot")
-    Ks, _ = part("spring")
-    M = pad(st.mass) + Ms
-    C = (pad(st.damping) if st.damping is not None else sp.csr_matrix((size, size))) + Cs
-    K = pad(st.stiffness) + Ks
+    def selector(weights, sel):
+        return mk.triplets(weights, owner[sel], np.arange(len(sel)), (p, len(sel)))
+
+    M = mk.padded(st.mass, size) + part("inerter")
+    C = (mk.padded(st.damping, size) if st.damping is not None else mk.padded(np.zeros((0, 0)), size)) + part("dashpot")
+    K = mk.padded(st.stiffness, size) + part("spring")
 
     # damper forces: elements attached to terminal j (F = B(d/dt) δ, positive resisting δ > 0)
     def force_rows(kind):
         sel = np.flatnonzero((kinds == kind) & at_j)
-        S = sp.csr_matrix((value[sel], (owner[sel], np.arange(len(sel)))), shape=(p, len(sel)))
-        return S @ L[sel]
+        return selector(value[sel], sel) @ L[sel]
 
     Fx, Fv, Fa = force_rows("spring"), force_rows("dashpot"), force_rows("inerter")
 
@@ -239,9 +280,8 @@ def time_domain_system(model, temperature=None) -> TimeDomainSystem:
     for a in sorted({exponent_key(x) for x in alpha[pots]}):
         sel = pots[np.abs(alpha[pots] - a) < 1e-12]
         R = L[sel]
-        fractional.append([float(alpha[sel[0]]), (R.T @ sp.diags(value[sel])).tocsr(), R])
-        S = sp.csr_matrix((value[sel] * at_j[sel], (owner[sel], np.arange(len(sel)))), shape=(p, len(sel)))
-        selectors.append(S)
+        fractional.append([float(alpha[sel[0]]), R.T @ mk.diag(value[sel]), R])
+        selectors.append(selector(value[sel] * at_j[sel], sel))
 
     for l, layer in enumerate(model.layers):
         row = G + l
@@ -251,7 +291,7 @@ def time_domain_system(model, temperature=None) -> TimeDomainSystem:
                              f"{network.to_text()[:60]} has poles (a series link): the time-domain methods take "
                              f"only pole-free layer laws (springs, dashpots, springpots, inerters in parallel); "
                              f"use the frequency-domain method (--method fft), or make it a damper group")
-        A = pad(layer.matrix)
+        A = mk.padded(layer.matrix, size)
         num, _ = network.coefficients()
         for e, coef in num.items():
             if e == 0.0:
@@ -262,22 +302,19 @@ def time_domain_system(model, temperature=None) -> TimeDomainSystem:
                 M = M + coef * A
             else:
                 support = np.flatnonzero(np.asarray(abs(A).sum(axis=1)).ravel())
-                R = sp.csr_matrix((np.ones(len(support)), (np.arange(len(support)), support)),
-                                  shape=(len(support), size))
-                Gl = (coef * A[:, support]).tocsr()
-                fractional.append([float(e), Gl, R])
-                selectors.append(sp.csr_matrix((p, len(support))))
+                R = mk.triplets(np.ones(len(support)), np.arange(len(support)), support, (len(support), size))
+                fractional.append([float(e), coef * A[:, support], R])
+                selectors.append(mk.triplets([], [], [], (p, len(support))))
 
     load = np.zeros(size)
     load[:n] = -(st.mass @ st.ground_influence)
     E = np.column_stack([grp.location(n) for grp in model.dampers]) if model.dampers else np.zeros((n, 0))
-    sparse = bool(model.sparse)
-    conv = (lambda A: sp.csr_matrix(A)) if sparse else (lambda A: np.asarray(A.toarray() if sp.issparse(A) else A))
+    f = mk.final
     return TimeDomainSystem(
-        n=n, size=size, M=conv(M), C=conv(C), K=conv(K), load=load,
-        fractional=[(a, conv(Gt), conv(Rt)) for a, Gt, Rt in fractional],
-        deformation=conv(sp.csr_matrix(E.T)),
-        force=(conv(Fx), conv(Fv), conv(Fa), [conv(S) for S in selectors]),
+        n=n, size=size, M=f(M), C=f(C), K=f(K), load=load,
+        fractional=[(a, f(Gt), f(Rt)) for a, Gt, Rt in fractional],
+        deformation=f(E.T),
+        force=(f(Fx), f(Fv), f(Fa), [f(S) for S in selectors]),
         sparse=sparse,
     )
 
@@ -392,12 +429,13 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
         k = int(np.flatnonzero(diag <= 0)[0])
         where = f"DOF {k + 1}" if k < sys.n else f"internal DOF {k - sys.n + 1} of a damper"
         raise InputError("dampers", f"the effective stiffness has no entry at {where}: a node no element holds")
+    size, n = sys.size, sys.n
+    one_matrix = not sys.sparse and 24 * size * N <= DENSE_STEP_BYTES
     try:
-        solve = _factorise(Keff, sys.sparse)
+        solve = None if one_matrix else _factorise(Keff, sys.sparse)
     except (RuntimeError, ValueError, np.linalg.LinAlgError) as err:
         raise InputError("model", f"the Newmark effective stiffness is singular ({err})") from None
 
-    size, n = sys.size, sys.n
     x = np.zeros(size)
     v = np.zeros(size)
     acc = np.zeros(size)
@@ -411,8 +449,8 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
     out_a[0] = acc[:n]
     if p:
         out_f[0] = Fa @ acc
-    if not sys.sparse and 24 * size * N <= DENSE_STEP_BYTES:
-        out_q, out_a, out_f = _dense_steps(sys, terms, ag, h, lambda B: solve(B), acc)
+    if one_matrix:
+        out_q, out_a, out_f = _dense_steps(sys, terms, ag, h, Keff, acc)
         return _raw(sys, ag, h, out_q, out_a, out_f)
     hist = [mem.advance(np.zeros(Rt.shape[0])) for _, Rt, _, _, mem in terms]  # H_1 from u_0 = 0
     for k in range(1, N):
@@ -439,7 +477,7 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
 
 def _raw(sys, ag, h, out_q, out_a, out_f) -> RawHistory:
     time = np.arange(len(ag)) * h
-    deformation = out_q @ (sys.deformation.T.toarray() if sys.sparse else sys.deformation.T)
+    deformation = np.asarray(sys.deformation @ out_q.T).T
     return RawHistory(time=time, displacement=out_q, acceleration=out_a, ground_acceleration=ag,
                       damper_deformation=deformation, damper_force=out_f, method="newmark")
 
@@ -448,7 +486,7 @@ def _raw(sys, ag, h, out_q, out_a, out_f) -> RawHistory:
 DENSE_STEP_BYTES = 64 * 2**20
 
 
-def _dense_steps(sys, terms, ag, h, solve, acc0):
+def _dense_steps(sys, terms, ag, h, Keff, acc0):
     """The Newmark recurrence of a small dense system as one matrix: ``z_{k+1} = Φ z_k + γ a_g − Σ Ψ_t H_t``.
 
     ``z = (x, ẋ, ẍ)``.  Newmark's step ``x' = K_eff⁻¹ (S z + f − Σ G_t h^−α H_t)`` with
@@ -469,9 +507,16 @@ def _dense_steps(sys, terms, ag, h, solve, acc0):
     S = np.hstack([c0 * M + c2 * C, (4.0 / h) * M + C, M])
     A = np.block([[Z, Z, Z], [-c2 * I, -I, Z], [-c0 * I, -(4.0 / h) * I, -I]])
     b = np.vstack([I, c2 * I, c0 * I])
-    Phi = A + b @ solve(S)
-    gamma = b @ solve(sys.load)
-    psi = [b @ solve(scale * np.asarray(Gt)) for Gt, _, scale, _, _ in terms]
+    # K_eff⁻¹ [S, f, G_t h^−α …]: one factorisation (numpy's LU), all right-hand sides at once
+    blocks = [S, sys.load[:, None]] + [scale * np.asarray(Gt) for Gt, _, scale, _, _ in terms]
+    try:
+        solved = np.linalg.solve(Keff, np.hstack(blocks))
+    except np.linalg.LinAlgError as err:
+        raise InputError("model", f"the Newmark effective stiffness is singular ({err})") from None
+    parts = np.split(solved, np.cumsum([B.shape[1] for B in blocks])[:-1], axis=1)
+    Phi = A + b @ parts[0]
+    gamma = b @ parts[1][:, 0]
+    psi = [b @ P for P in parts[2:]]
     Fx, Fv, Fa, sel = sys.force
     Fz = np.hstack([Fx + sum((scale * w0) * (S_t @ Rt) for (_, Rt, scale, w0, _), S_t in zip(terms, sel)),
                     Fv, Fa]) if sys.deformation.shape[0] else None
