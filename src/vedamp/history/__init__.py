@@ -38,6 +38,9 @@ __all__ = ["RawHistory", "GroundMotion", "read_record", "time_history", "History
 #: The time-history methods :func:`time_history` knows.
 METHODS = ("fft", "newmark")
 
+#: Relative accuracy of the peaks of the ``"newmark"`` method (substeps are added until it holds).
+NEWMARK_PEAK_RTOL = 1e-3
+
 
 def _damper_labels(model) -> tuple:
     out = []
@@ -102,7 +105,7 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
         if oversample is not None:
             raise InputError("oversample", "is for method fft")
         try:
-            from .newmark import newmark_response
+            from .newmark import adaptive_newmark_response
         except ModuleNotFoundError as err:  # only the module itself missing, not something it imports
             if err.name != f"{__name__}.newmark":
                 raise
@@ -111,7 +114,10 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
         a = record.acceleration
         if extend > 0:
             a = np.concatenate([a, np.zeros(int(np.ceil(extend / record.dt - 1e-9)))])
-        raw = newmark_response(model, a, record.dt, temperature=T, n_steps=n_steps)
+        # substeps doubled until the peaks are converged to 0.1 % (Richardson estimate of the second-order
+        # scheme): the record's own step alone gives about 0.2 % on El Centro
+        raw, _substeps, _estimate = adaptive_newmark_response(model, a, record.dt, temperature=T, n_steps=n_steps,
+                                                              rtol=NEWMARK_PEAK_RTOL)
     st = model.structure
     r = st.ground_influence
     return HistoryResult(raw, None if T is None else float(T), record.name, record.dt, record.npts, record.pga,
