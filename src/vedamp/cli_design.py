@@ -9,6 +9,7 @@ import click
 
 from .cli import (EXIT_SOLVER_ERROR, TEMPERATURE_HELP, _check_temperatures, _echo_json, _load, _local_executor, _out,
                   _plot_targets, _protect_data_files, _temperatures, cli)
+from .cli_spectrum_options import spectrum_options
 from .errors import InputError
 
 #: Objective names the help lists (the registry may hold more; see vedamp.design.objectives).
@@ -24,8 +25,8 @@ _OBJECTIVES_HELP = "peak_drift_frf|sum_of_drifts|damping_ratio|rms_drift|peak_dr
               help=TEMPERATURE_HELP.replace("(default: the model's)", "(the service range; default: the model's)"))
 @click.option("--objective", required=True, metavar=_OBJECTIVES_HELP,
               help="What to minimise at each temperature: peak_drift_frf (H-infinity norm of the storey drifts, "
-                   "s^2), sum_of_drifts (S_m(omega_1), s^2), damping_ratio (-gamma_1); rms_drift and "
-                   "peak_drift_history once the time-history module is installed.")
+                   "s^2), sum_of_drifts (S_m(omega_1), s^2), damping_ratio (-gamma_1), rms_drift (largest RMS "
+                   "drift under --spectrum, m), peak_drift_history (largest peak drift under --record, m).")
 @click.option("--aggregate", type=click.Choice(["worst", "mean"]), default="worst", show_default=True,
               help="Over the temperatures: the worst case (max) or the mean.")
 @click.option("--placement", type=int, default=None, metavar="K",
@@ -41,7 +42,22 @@ _OBJECTIVES_HELP = "peak_drift_frf|sum_of_drifts|damping_ratio|rms_drift|peak_dr
                    "--pareto: also FILE's stem + _pareto, the front) (.png, .svg, .pdf).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the differential evolution.")
 @click.option("--quiet", "-q", is_flag=True, help="No warnings.")
-def design(model, vary, temperature, objective, aggregate, placement, pareto, workers, fmt, plot_path, seed, quiet):
+@spectrum_options(required=False)
+@click.option("--record", "record_path", default=None, metavar="FILE",
+              help="Ground-motion record of peak_drift_history (PEER .AT2 or CSV).")
+@click.option("--record-units", "record_units", type=click.Choice(["g", "m/s2"]), default=None,
+              help="Units of the record's values (required where the file does not say).")
+@click.option("--record-scale", "record_scale", type=float, default=1.0, show_default=True,
+              help="Factor applied to the record.")
+@click.option("--record-dt", "record_dt", type=float, default=None, metavar="DT",
+              help="Time step of a one-column record, s.")
+@click.option("--record-extend", "record_extend", type=float, default=0.0, show_default=True, metavar="SECONDS",
+              help="Seconds of quiet after the record over which peaks are taken.")
+@click.option("--record-method", "record_method", type=click.Choice(["fft", "newmark"]), default="fft",
+              show_default=True, help="Time-history method of peak_drift_history.")
+def design(model, vary, temperature, objective, aggregate, placement, pareto, workers, fmt, plot_path, seed, quiet,
+           spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration, peak_factor,
+           record_path, record_units, record_scale, record_dt, record_extend, record_method):
     """The design of MODEL's dampers minimising an objective over a range of temperatures.
 
     A global search (differential evolution) over the --vary bounds, then a
@@ -55,9 +71,15 @@ def design(model, vary, temperature, objective, aggregate, placement, pareto, wo
     from .design.optimise import DESettings, optimise
     from .design.variables import parse_variable
 
-    get_objective(objective, "--objective")
+    objective_name = objective
+    objective = _built(objective, "--objective", model, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration,
+                       peak_factor, record_path, record_units, record_scale, record_dt, record_extend, record_method)
     if pareto is not None:
-        get_objective(pareto, "--pareto")
+        pareto = _built(pareto, "--pareto", model, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration,
+                        peak_factor, record_path, record_units, record_scale, record_dt, record_extend, record_method)
+    _unused_response_options(objective_name, pareto, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration,
+                             peak_factor, record_path, record_units, record_scale, record_dt, record_extend,
+                             record_method)
     temps = _temperatures(temperature)
     pareto_plot = None
     if plot_path is not None and pareto is not None:
@@ -111,9 +133,58 @@ def design(model, vary, temperature, objective, aggregate, placement, pareto, wo
             _out("")
             _out(front.table())
     if targets is not None:
-        result.plot(plot_path, title=f"vedamp design of {os.path.basename(model)}: {objective} against temperature")
+        result.plot(plot_path, title=f"vedamp design of {os.path.basename(model)}: {objective_name} against "
+                                     "temperature")
         if front is not None:
             front.plot(pareto_plot)
     if not result.converged:
         click.echo(f"vedamp: the search did not converge: {result.message}", err=True)
         sys.exit(EXIT_SOLVER_ERROR)
+
+
+def _built(name, option, model_path, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration, peak_factor,
+           record_path, record_units, record_scale, record_dt, record_extend, record_method):
+    """The objective of ``name``: looked up, or built with the spectrum or record options."""
+    from .design.objectives import OBJECTIVES, get_objective
+    from .design.response_objectives import RESPONSE_OBJECTIVES, response_objective
+
+    if name not in RESPONSE_OBJECTIVES or name in OBJECTIVES:  # a registered one goes first
+        return get_objective(name, option)
+    if name == "rms_drift":
+        if spectrum is None:
+            return response_objective(name, field=option)  # says what it needs
+        from .cli_spectrum_options import spectrum_from_options
+
+        return response_objective(name, spectrum=spectrum_from_options(spectrum, S0, omega_g, zeta_g, omega_f,
+                                                                       zeta_f), field=option)
+    if record_path is None:
+        return response_objective(name, field=option)
+    from .cli import _record_columns
+
+    columns = _record_columns(model_path, record_path, record_units, record_scale, record_dt, record_extend,
+                              record_method, None)
+    return response_objective(name, record=columns.record, method=columns.method, extend=columns.extend,
+                              field=option)
+
+
+def _unused_response_options(objective, pareto, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration,
+                             peak_factor, record_path, record_units, record_scale, record_dt, record_extend,
+                             record_method):
+    """Spectrum or record options given to no objective that uses them: one line naming the first."""
+    names = {objective, getattr(pareto, "name", pareto)}
+    if "rms_drift" not in names:
+        given = [o for o, v in (("--spectrum", spectrum), ("--omega-g", omega_g), ("--zeta-g", zeta_g), ("--S0", S0),
+                                ("--omega-f", omega_f), ("--zeta-f", zeta_f), ("--duration", duration),
+                                ("--peak-factor", peak_factor)) if v is not None]
+        if given:
+            raise InputError(given[0], "is for the objective rms_drift")
+    elif duration is not None or peak_factor is not None:
+        raise InputError("--duration" if duration is not None else "--peak-factor",
+                         "is not used by rms_drift (an RMS has no peak factor)")
+    if "peak_drift_history" not in names:
+        given = [o for o, v, d in (("--record", record_path, None), ("--record-units", record_units, None),
+                                   ("--record-scale", record_scale, 1.0), ("--record-dt", record_dt, None),
+                                   ("--record-extend", record_extend, 0.0), ("--record-method", record_method, "fft"))
+                 if v != d]
+        if given:
+            raise InputError(given[0], "is for the objective peak_drift_history")

@@ -21,9 +21,11 @@ is better) with its formula and units; :data:`OBJECTIVES` maps names to
     ``Σ_g b1_g · (dampers in group g)``: a design's cost, for ``--pareto``;
     independent of temperature.
 
-The time-history objectives ``rms_drift`` and ``peak_drift_history`` belong
-to the earthquake module; until it registers them (:data:`PENDING` says what
-they need), asking for them is an :class:`~vedamp.errors.InputError`.
+The earthquake-response objectives ``rms_drift`` and ``peak_drift_history``
+need a spectrum or a record: :func:`vedamp.design.response_objectives.response_objective`
+builds them as :class:`Objective` objects, which every function taking an
+objective name accepts too; asking for them by name alone is an
+:class:`~vedamp.errors.InputError` saying what they need (:data:`PENDING`).
 
 Registering another objective::
 
@@ -104,9 +106,10 @@ OBJECTIVES: dict[str, Objective] = {}
 
 #: Names the command line accepts before their module registers them, and what they need.
 PENDING = {
-    "rms_drift": "needs the random-vibration module (issue 11), which is not installed in this vedamp",
-    "peak_drift_history": "needs vedamp.history.time_history and a ground-motion record (issue 11), which are "
-                          "not installed in this vedamp",
+    "rms_drift": "needs a ground-acceleration spectrum (--spectrum kanai-tajimi|clough-penzien with --omega-g, "
+                 "--zeta-g and --S0; in Python: vedamp.design.response_objectives.response_objective)",
+    "peak_drift_history": "needs a ground-motion record (--record FILE; in Python: "
+                          "vedamp.design.response_objectives.response_objective)",
 }
 
 
@@ -157,6 +160,8 @@ def get_objective(name: str, field: str = "objective") -> Objective:
         Unknown (with the known names), or one of :data:`PENDING` not yet
         registered (saying what it needs).
     """
+    if isinstance(name, Objective):  # built with its settings (vedamp.design.response_objectives)
+        return name
     if name in OBJECTIVES:
         return OBJECTIVES[name]
     import re

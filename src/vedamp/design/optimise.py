@@ -269,8 +269,10 @@ def optimise(model, variables, temperatures, objective: str = "peak_drift_frf", 
         See :func:`~vedamp.design.variables.parse_variable`.
     temperatures : sequence of float
         °C.
-    objective : str
-        A name of :data:`~vedamp.design.objectives.OBJECTIVES`.
+    objective : str or Objective
+        A name of :data:`~vedamp.design.objectives.OBJECTIVES`, or an
+        :class:`~vedamp.design.objectives.Objective` (for instance
+        ``response_objective("rms_drift", spectrum=...)``).
     how : str
         ``"worst"`` (max over the temperatures) or ``"mean"``.
     placement : int, optional

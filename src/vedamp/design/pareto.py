@@ -53,9 +53,10 @@ def pareto_front(model, variables, temperatures, first: str, second: str, how: s
     if not variables:
         raise InputError("vary", "a Pareto front needs design variables (--vary PATH=LO:HI)")
     check_distinct(list(variables))
+    o1, o2 = get_objective(first), get_objective(second)
+    first, second = o1.name, o2.name  # names, also of objectives given as Objective objects
     if first == second:
         raise InputError("pareto", f"the second objective must differ from the first ({first})")
-    o1, o2 = get_objective(first), get_objective(second)
     if points < 2:
         raise InputError("points", f"must be at least 2, got {points}")
     temps = [None if t is None else float(t) for t in temperatures]

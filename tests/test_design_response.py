@@ -1,0 +1,111 @@
+"""Design objectives from the earthquake response: ``rms_drift`` and ``peak_drift_history``.
+
+The optimiser's result is checked against a brute-force scan of the same
+objective computed directly by the response modules, and the objectives
+against their definitions.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from vedamp.cli import main
+from vedamp.demo import paper_model
+from vedamp.design import optimise
+from vedamp.design.response_objectives import response_objective
+from vedamp.design.variables import parse_variable
+from vedamp.errors import InputError
+from vedamp.history import GroundMotion, read_record, time_history
+from vedamp.history.records import record_path
+from vedamp.modelfile import example_text
+from vedamp.parameters import with_parameter
+from vedamp.randomvib import KanaiTajimi, random_response
+
+KT = KanaiTajimi(1e-3, 15.6, 0.6)
+
+
+def run(capsys, *args):
+    try:
+        status = main([str(a) for a in args])
+    except SystemExit as exc:
+        status = exc.code
+    out, err = capsys.readouterr()
+    return (0 if status is None else status), out, err
+
+
+@pytest.fixture(scope="module")
+def short_record():
+    rec = read_record(record_path("elcentro"))
+    return GroundMotion(rec.acceleration[:600], rec.dt, name="ElCentro-6s")
+
+
+def test_objectives_are_their_definitions(short_record):
+    model = paper_model("KsB", alpha=0.5)
+    rms = response_objective("rms_drift", spectrum=KT)
+    assert rms(model, 10.0) == pytest.approx(random_response(model, KT, 10.0).rms["drift"].max(), rel=1e-12)
+    assert rms.units == "m"
+    peak = response_objective("peak_drift_history", record=short_record)
+    assert peak(model, 10.0) == pytest.approx(np.max(time_history(model, short_record, 10.0).peaks["drift"]),
+                                              rel=1e-12)
+    with pytest.raises(InputError, match="spectrum"):
+        response_objective("rms_drift")
+    with pytest.raises(InputError, match="record"):
+        response_objective("peak_drift_history")
+
+
+@pytest.mark.parametrize("which", ["rms_drift", "peak_drift_history"])
+def test_the_optimum_is_the_scan_minimum(which, short_record):
+    """One variable (c0 of the paper's KsB dampers), worst case over 0 and 30 °C, against a scan and a
+    golden-section refinement of the scan's best interval, both computed from the response modules."""
+    model = paper_model("KsB", alpha=0.5)
+    temps = [0.0, 30.0]
+    if which == "rms_drift":
+        def direct(c0):
+            m = with_parameter(model, "dampers[1].c0", c0)
+            return max(random_response(m, KT, T).rms["drift"].max() for T in temps)
+        objective = response_objective(which, spectrum=KT)
+    else:
+        def direct(c0):
+            m = with_parameter(model, "dampers[1].c0", c0)
+            return max(np.max(time_history(m, short_record, T).peaks["drift"]) for T in temps)
+        objective = response_objective(which, record=short_record)
+    grid = np.geomspace(1e3, 2e5, 13)
+    values = [direct(c) for c in grid]
+    k = int(np.argmin(values))
+    lo, hi = np.log(grid[max(k - 1, 0)]), np.log(grid[min(k + 1, len(grid) - 1)])
+    g = (np.sqrt(5) - 1) / 2
+    for _ in range(25):
+        a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+        if direct(np.exp(a)) < direct(np.exp(b)):
+            hi = b
+        else:
+            lo = a
+    best = min(min(values), direct(np.exp(0.5 * (lo + hi))))
+    result = optimise(model, [parse_variable(model, "dampers[1].c0=1e3:2e5")], temps, objective)
+    assert result.converged
+    assert result.value <= best * (1 + 1e-4)
+    assert result.value == pytest.approx(direct(result.optimum["dampers[1].c0"]), rel=1e-12)
+
+
+def test_cli_options(capsys, tmp_path):
+    paper = tmp_path / "paper.toml"
+    paper.write_text(example_text("paper"))
+    spectrum = ["--spectrum", "kanai-tajimi", "--omega-g", "15.6", "--zeta-g", "0.6", "--S0", "1e-3"]
+    status, out, err = run(capsys, "design", paper, "--vary", "dampers[1].c0=1e3:2e5", "-T", "20",
+                           "--objective", "rms_drift", *spectrum, "--format", "json")
+    assert status == 0, err
+    doc = json.loads(out)
+    assert set(doc) >= {"optimum", "objective", "by_temperature", "initial", "evaluations", "converged"}
+    assert doc["units"] == "m"
+    # options that no objective uses, and objectives without what they need: one line, exit 2
+    for args, words in (((*spectrum[:2],), ("--spectrum", "rms_drift")),
+                        (("--record", record_path("elcentro")), ("--record", "peak_drift_history"))):
+        status, out, err = run(capsys, "design", paper, "--vary", "dampers[1].c0=1e3:2e5", "-T", "20",
+                               "--objective", "peak_drift_frf", *args)
+        assert status == 2 and err.count("\n") == 1 and all(w in err for w in words), err
+    status, out, err = run(capsys, "design", paper, "--vary", "dampers[1].c0=1e3:2e5", "-T", "20",
+                           "--objective", "peak_drift_history")
+    assert status == 2 and "--record" in err and err.count("\n") == 1, err
