@@ -522,3 +522,28 @@ def test_command_is_off_the_cli_import_path():
             "print(bad); sys.exit(1 if bad else 0)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_record_section_with_the_real_time_histories(paper_file, tmp_path, capsys):
+    """With vedamp.history itself: the peak table and history.json are the time histories' own peaks."""
+    from vedamp import load_model
+    from vedamp.history import read_record, time_history
+    from vedamp.history.records import record_path
+
+    rec = read_record(record_path("elcentro_chopra"))
+    n = int(round(5.0 / rec.dt))
+    record = tmp_path / "short.csv"
+    record.write_text("time (s),acc (m/s2)\n"
+                      + "".join(f"{k * rec.dt:.6f},{a:.9g}\n" for k, a in enumerate(rec.acceleration[:n])))
+    out = tmp_path / "out"
+    report([str(paper_file), "-o", str(out), "--record", str(record), "--at", "0,30"], capsys)
+    page = Page((out / "report.html").read_text(encoding="utf-8"))
+    assert "Time history" in page.headings
+    doc = json.loads((out / "data" / "history.json").read_text())
+    model, short = load_model(paper_file), read_record(record)
+    rows = page.tables["history-peaks"]["tbody"]
+    for entry, row, T in zip(doc, rows, (0.0, 30.0)):
+        expected = time_history(model, short, T).to_dict()
+        assert entry["temperature"] == T
+        np.testing.assert_allclose(entry["peak"]["drift"], expected["peak"]["drift"], rtol=1e-12)
+        assert float(row[1]) == pytest.approx(max(expected["peak"]["drift"]), rel=5e-3)
