@@ -308,8 +308,8 @@ def test_result_interface(chopra, tmp_path):
 
 
 def test_newmark_dispatch(chopra, monkeypatch):
-    """time_history(method="newmark") calls newmark_response(model, a, dt, temperature=, n_steps=) with the record
-    followed by `extend` seconds of zeros, and wraps what it returns."""
+    """time_history(method="newmark") calls adaptive_newmark_response(model, a, dt, temperature=, n_steps=,
+    rtol=1e-3) with the record followed by `extend` seconds of zeros, and wraps what it returns."""
     import sys
     import types
 
@@ -317,19 +317,20 @@ def test_newmark_dispatch(chopra, monkeypatch):
 
     seen = {}
 
-    def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=None):
-        seen.update(n=len(ground_acceleration), dt=dt, T=temperature, tail=ground_acceleration[-3:].copy())
+    def adaptive_newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=None, *, rtol):
+        seen.update(n=len(ground_acceleration), dt=dt, T=temperature, tail=ground_acceleration[-3:].copy(),
+                    rtol=rtol)
         N = len(ground_acceleration)
         z = np.zeros((N, model.n))
         return RawHistory(np.arange(N) * dt, z, z, np.asarray(ground_acceleration), np.zeros((N, 5)),
-                          np.zeros((N, 5)), "newmark")
+                          np.zeros((N, 5)), "newmark"), 1, 0.0
 
     fake = types.ModuleType("vedamp.history.newmark")
-    fake.newmark_response = newmark_response
+    fake.adaptive_newmark_response = adaptive_newmark_response
     monkeypatch.setitem(sys.modules, "vedamp.history.newmark", fake)
     res = time_history(paper_model("KsB"), chopra, 20.0, method="newmark", extend=1.0)
     assert seen["n"] == chopra.npts + 50 and seen["dt"] == chopra.dt and seen["T"] == 20.0
-    assert np.all(seen["tail"] == 0)
+    assert np.all(seen["tail"] == 0) and seen["rtol"] == 1e-3
     assert res.method == "newmark" and res.window == pytest.approx(chopra.duration + 1.0)
     assert res.peaks["absolute_acceleration"][0] == pytest.approx(chopra.pga)
 
