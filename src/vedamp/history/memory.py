@@ -128,9 +128,9 @@ class MemorySum:
     """
 
     #: Widest square of the dyadic split added as a dense Toeplitz product (cheaper than an FFT there).
-    TOEPLITZ_UP_TO = 64
+    TOEPLITZ_UP_TO = 128
 
-    def __init__(self, weights, steps: int, width: int, fast: bool = True, base: int = 128):
+    def __init__(self, weights, steps: int, width: int, fast: bool = True, base: int = 32):
         self.steps = int(steps)
         self.width = int(width)
         self.fast = bool(fast)
@@ -161,6 +161,7 @@ class MemorySum:
                 if r <= self._last:
                     table[r, B : B + r] = self._wrev[self._last - r : self._last]
             self._table = table
+            self._rows = list(table)  # row views, looked up per step without indexing the array
 
     def _sum(self, n: int) -> np.ndarray:
         """``H_n`` once ``u_0 … u_{n−1}`` are in (n ≥ 1)."""
@@ -169,8 +170,9 @@ class MemorySum:
         start = n - n % self.base
         if start == n:
             return self._h[n].copy()
-        # pairs inside the leaf block: u_start … u_{n−1} with w_{n−start} … w_1
-        return self._h[n] + self._wrev[self._last - (n - start) : self._last] @ self._u[start:n]
+        # pairs inside the leaf block: u_start … u_{n−1} (held in the leaf's rows B…) with w_{n−start} … w_1
+        B = self.base
+        return self._h[n] + self._wrev[self._last - (n - start) : self._last] @ self._leaf[B : B + n - start]
 
     def history(self, n: int) -> np.ndarray:
         """``H_n``, shape (width,); exactly ``u_0 … u_{n−1}`` must have been pushed."""
@@ -183,44 +185,55 @@ class MemorySum:
         t = self._count
         if t >= self.steps:
             raise ValueError(f"more than {self.steps} values pushed")
-        self._u[t] = u
         self._count = t = t + 1
-        if self.fast:
-            self._leaf[self.base + (t - 1) % self.base] = u
-        if self.fast and not t % self.base and t < self.steps:
+        if not self.fast:
+            self._u[t - 1] = u
+            return
+        B = self.base
+        r = t % B
+        self._leaf[B + r - 1 if r else 2 * B - 1] = u
+        if r and t < self.steps:
+            return
+        self._u[t - (r or B) : t] = self._leaf[B : B + (r or B)]
+        if t < self.steps:
             # the square k ∈ [t − b, t), n ∈ [t, t + b) with t/b odd
-            s = t // self.base
-            self._add_square(t, self.base * (s & -s))
+            s = t // B
+            self._add_square(t, B * (s & -s))
             self._start_leaf(t)
 
     def advance(self, u) -> np.ndarray | None:
         """Push ``u_n`` and return ``H_{n+1}`` (None after the last value).
 
         The same as :meth:`push` then :meth:`history`, written out: this is
-        the per-step cost of a time stepper.
+        the per-step cost of a time stepper (inside a leaf block, one store
+        and one product with a precomputed row; the block's values reach the
+        full table once, when it ends).
         """
         t = self._count
         steps = self.steps
         if t >= steps:
             raise ValueError(f"more than {steps} values pushed")
-        U = self._u
-        U[t] = u
-        self._count = t = t + 1
-        if t >= steps:
-            return None
+        self._count = t1 = t + 1
         if not self.fast:
+            U = self._u
+            U[t] = u
+            if t1 >= steps:
+                return None
             last = self._last
-            return self._wrev[last - t : last] @ U[:t]
+            return self._wrev[last - t1 : last] @ U[:t1]
         B = self.base
-        r = t % B
+        r = t1 % B
         leaf = self._leaf
-        leaf[B + (r - 1) % B] = u
-        if r:
-            return self._table[r] @ leaf
-        s = t // B
-        self._add_square(t, B * (s & -s))
-        self._start_leaf(t)
-        return self._h[t].copy()
+        leaf[B + r - 1 if r else 2 * B - 1] = u
+        if r and t1 < steps:
+            return self._rows[r] @ leaf
+        self._u[t1 - (r or B) : t1] = leaf[B : B + (r or B)]  # the block's values, for the squares
+        if t1 >= steps:
+            return None
+        s = t1 // B
+        self._add_square(t1, B * (s & -s))
+        self._start_leaf(t1)
+        return self._h[t1].copy()
 
     def _start_leaf(self, t: int) -> None:
         stop = min(t + self.base, self.steps)
