@@ -6,23 +6,14 @@ import sys
 
 import numpy as np
 import pytest
+from cli_helpers import run
 
-from vedamp.cli import main
 from vedamp.history import read_record, time_history
 from vedamp.history.records import record_path
 from vedamp.modelfile import example_text, load_model
 
 AT2 = str(record_path("elcentro"))
 CSV = str(record_path("elcentro_chopra"))
-
-
-def run(capsys, *args):
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capsys.readouterr()
-    return (0 if status is None else status), out, err
 
 
 @pytest.fixture

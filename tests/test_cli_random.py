@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 import pytest
+from cli_helpers import run
 
 from vedamp import load_model
-from vedamp.cli import main
 from vedamp.errors import ConvergenceError, InputError
 from vedamp.modelfile import example_text
 from vedamp.randomvib import KanaiTajimi, random_response
@@ -17,15 +17,6 @@ from vedamp.randomvib.sweep import RandomColumns
 from vedamp.studies import SweepResult, sweep
 
 KT = ["--spectrum", "kanai-tajimi", "--omega-g", "15.6", "--zeta-g", "0.6", "--S0", "1e-3"]
-
-
-def run(capsys, *args):
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capsys.readouterr()
-    return (0 if status is None else status), out, err
 
 
 @pytest.fixture

@@ -6,8 +6,8 @@ import json
 import math
 
 import pytest
+from cli_helpers import run
 
-from vedamp.cli import main
 from vedamp.design import OBJECTIVES, register_objective
 
 TID = """
@@ -26,15 +26,6 @@ storeys = [1]
 """
 
 CONTRACT = {"optimum", "objective", "by_temperature", "initial", "evaluations", "converged"}
-
-
-def run(capsys, *args):
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capsys.readouterr()
-    return (0 if status is None else status), out, err
 
 
 @pytest.fixture

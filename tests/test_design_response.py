@@ -11,8 +11,8 @@ import json
 
 import numpy as np
 import pytest
+from cli_helpers import run
 
-from vedamp.cli import main
 from vedamp.demo import paper_model
 from vedamp.design import optimise
 from vedamp.design.response_objectives import response_objective
@@ -25,15 +25,6 @@ from vedamp.parameters import with_parameter
 from vedamp.randomvib import KanaiTajimi, random_response
 
 KT = KanaiTajimi(1e-3, 15.6, 0.6)
-
-
-def run(capsys, *args):
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capsys.readouterr()
-    return (0 if status is None else status), out, err
 
 
 @pytest.fixture(scope="module")

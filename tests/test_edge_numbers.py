@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 import vedamp
 from vedamp import DamperGroup, InputError, Layer, Model, shear_frame
 from vedamp.exact import exact_eigenvalues
-from vedamp.modelfile import example_text, loads
+from vedamp.modelfile import example_text
 from vedamp.rheology import (ALPHA_MIN, KsB, Dashpot, Inerter, Parallel, Series, Spring, Springpot, check_network,
                              make_model, parse_network)
 from vedamp.spectrum import network_polynomials

@@ -22,7 +22,6 @@ import numpy as np
 import pytest
 
 import vedamp
-from vedamp.cli import main
 from vedamp.modelfile import example_text
 
 from test_cli import assert_user_error, run
@@ -313,7 +312,6 @@ def test_a_damaged_file_to_resume_is_one_line(capsys, example, tmp_path):
 
 
 def test_an_unexpected_error_is_one_line_and_exit_3_with_debug_for_the_traceback(capsys, example, monkeypatch):
-    import vedamp.modal as modal
 
     def broken(*args, **kwargs):
         raise ZeroDivisionError("a bug")

@@ -359,8 +359,8 @@ def test_mistakes_end_the_command_line_with_one_line(tmp_path, capsys, files, te
 
 def test_network_errors_give_the_position():
     with pytest.raises(InputError, match=r"dampers\[1\]\.network: at position 22: unknown element 'sprung'"):
-        loads(f'[structure]\ntype = "shear_frame"\nmasses = [1.0]\nstiffnesses = [1.0]\n'
-              f'[[dampers]]\nnetwork = "parallel(spring(1), sprung(2))"\nstoreys = [1]\n'
+        loads('[structure]\ntype = "shear_frame"\nmasses = [1.0]\nstiffnesses = [1.0]\n'
+              '[[dampers]]\nnetwork = "parallel(spring(1), sprung(2))"\nstoreys = [1]\n'
               .replace("spring(1), sprung", "spring(1),  sprung"))
 
 

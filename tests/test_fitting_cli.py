@@ -12,23 +12,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_helpers import run
 
-from vedamp.cli import main
 from vedamp.fitting import read_data
 from vedamp.rheology import K
 from vedamp.temperature import WLF
 
 DMA = Path(os.environ.get("VEDAMP_DMA", Path(__file__).parent / "data" / "dma" / "freq_user_raw.csv"))
 needs_dma = pytest.mark.skipif(not DMA.is_file(), reason="the pyvisco DMA set is not on this machine")
-
-
-def run(capsys, *args):
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capsys.readouterr()
-    return (0 if status is None else status), out, err
 
 
 def write_k_data(path, unit="kN/m", scale=1e-3, temps=(0.0, 10.0, 20.0, 30.0, 40.0), seed=0, extra=""):

@@ -17,9 +17,8 @@ import pytest
 import vedamp
 from vedamp import assembly
 from vedamp.assembly import Role
-from vedamp.cli import main
 from vedamp.demo import paper_model
-from vedamp.modelfile import example_text, loads
+from vedamp.modelfile import example_text
 from vedamp.results import MissingDependency
 
 from test_cli import assert_user_error, run

@@ -16,7 +16,7 @@ import vedamp
 from vedamp.cli import main
 from vedamp.generators import plane_frame_model, shear_frame_model
 from vedamp.assembly import reduced_residuals
-from vedamp.model import DamperGroup, Model
+from vedamp.model import Model
 from vedamp.modelfile import load_model
 from vedamp.rheology import K as Kelvin
 from vedamp.rheology import KsB

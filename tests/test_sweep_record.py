@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from cli_helpers import run
 
 from vedamp import load_model
-from vedamp.cli import main
 from vedamp.history import GroundMotion, read_record, time_history
 from vedamp.history.records import record_path
 from vedamp.history.sweep import HistoryColumns
@@ -16,15 +16,6 @@ from vedamp.randomvib.sweep import RandomColumns
 from vedamp.studies import CombinedResponse, SweepResult, sweep
 
 KT = ["--spectrum", "kanai-tajimi", "--omega-g", "15.6", "--zeta-g", "0.6", "--S0", "1e-3"]
-
-
-def run(capsys, *args):
-    try:
-        status = main([str(a) for a in args])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capsys.readouterr()
-    return (0 if status is None else status), out, err
 
 
 @pytest.fixture

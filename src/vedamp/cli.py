@@ -24,6 +24,7 @@ from pathlib import Path
 
 import click
 
+from .cli_record_options import given_without_record, record_options
 from .cli_spectrum_options import spectrum_options
 from .errors import ConvergenceError, InputError, VedampError
 
@@ -403,18 +404,7 @@ def _local_executor(workers: int, quiet: bool):
               help="Do not look for labels that hand over to another branch between neighbouring temperatures "
                    "(faster on coarse grids; the branch_switch column then stays empty).")
 @spectrum_options(required=False)
-@click.option("--record", "record_path", default=None, metavar="FILE",
-              help="Ground-motion record (PEER .AT2 or CSV): adds its peak responses as columns.")
-@click.option("--record-units", "record_units", type=click.Choice(["g", "m/s2"]), default=None,
-              help="Units of the record's values (required where the file does not say).")
-@click.option("--record-scale", "record_scale", type=float, default=1.0, show_default=True,
-              help="Factor applied to the record.")
-@click.option("--record-dt", "record_dt", type=float, default=None, metavar="DT",
-              help="Time step of a one-column record, s.")
-@click.option("--record-extend", "record_extend", type=float, default=0.0, show_default=True, metavar="SECONDS",
-              help="Seconds of quiet after the record over which peaks are taken.")
-@click.option("--record-method", "record_method", type=click.Choice(["fft", "newmark"]), default="fft",
-              show_default=True, help="Time-history method of the --record columns.")
+@record_options("adds its peak responses as columns.")
 def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, quiet, lowest, on_error, track,
           no_switch_check, spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration, peak_factor,
           record_path, record_units, record_scale, record_dt, record_extend, record_method):
@@ -444,11 +434,9 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         response = RandomColumns(spectrum_from_options(spectrum, S0, omega_g, zeta_g, omega_f, zeta_f),
                                  *peak_from_options(peak_factor, duration))
     if record_path is None:
-        for option, value, default in (("--record-units", record_units, None), ("--record-scale", record_scale, 1.0),
-                                       ("--record-dt", record_dt, None), ("--record-extend", record_extend, 0.0),
-                                       ("--record-method", record_method, "fft")):
-            if value != default:
-                raise InputError(option, "needs --record FILE")
+        option = given_without_record(record_units, record_scale, record_dt, record_extend, record_method)
+        if option is not None:
+            raise InputError(option, "needs --record FILE")
     else:
         response = _record_columns(model, record_path, record_units, record_scale, record_dt, record_extend,
                                    record_method, response)

@@ -9,6 +9,7 @@ import click
 
 from .cli import (EXIT_SOLVER_ERROR, TEMPERATURE_HELP, _check_temperatures, _echo_json, _load, _local_executor, _out,
                   _plot_targets, _protect_data_files, _temperatures, cli)
+from .cli_record_options import given_without_record, record_options
 from .cli_spectrum_options import spectrum_options
 from .errors import InputError
 
@@ -43,18 +44,7 @@ _OBJECTIVES_HELP = "peak_drift_frf|sum_of_drifts|damping_ratio|rms_drift|peak_dr
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the differential evolution.")
 @click.option("--quiet", "-q", is_flag=True, help="No warnings.")
 @spectrum_options(required=False)
-@click.option("--record", "record_path", default=None, metavar="FILE",
-              help="Ground-motion record of peak_drift_history (PEER .AT2 or CSV).")
-@click.option("--record-units", "record_units", type=click.Choice(["g", "m/s2"]), default=None,
-              help="Units of the record's values (required where the file does not say).")
-@click.option("--record-scale", "record_scale", type=float, default=1.0, show_default=True,
-              help="Factor applied to the record.")
-@click.option("--record-dt", "record_dt", type=float, default=None, metavar="DT",
-              help="Time step of a one-column record, s.")
-@click.option("--record-extend", "record_extend", type=float, default=0.0, show_default=True, metavar="SECONDS",
-              help="Seconds of quiet after the record over which peaks are taken.")
-@click.option("--record-method", "record_method", type=click.Choice(["fft", "newmark"]), default="fft",
-              show_default=True, help="Time-history method of peak_drift_history.")
+@record_options("the record of peak_drift_history.")
 def design(model, vary, temperature, objective, aggregate, placement, pareto, workers, fmt, plot_path, seed, quiet,
            spectrum, omega_g, zeta_g, S0, omega_f, zeta_f, duration, peak_factor,
            record_path, record_units, record_scale, record_dt, record_extend, record_method):
@@ -182,9 +172,7 @@ def _unused_response_options(objective, pareto, spectrum, omega_g, zeta_g, S0, o
         raise InputError("--duration" if duration is not None else "--peak-factor",
                          "is not used by rms_drift (an RMS has no peak factor)")
     if "peak_drift_history" not in names:
-        given = [o for o, v, d in (("--record", record_path, None), ("--record-units", record_units, None),
-                                   ("--record-scale", record_scale, 1.0), ("--record-dt", record_dt, None),
-                                   ("--record-extend", record_extend, 0.0), ("--record-method", record_method, "fft"))
-                 if v != d]
-        if given:
-            raise InputError(given[0], "is for the objective peak_drift_history")
+        option = "--record" if record_path is not None else given_without_record(
+            record_units, record_scale, record_dt, record_extend, record_method)
+        if option is not None:
+            raise InputError(option, "is for the objective peak_drift_history")

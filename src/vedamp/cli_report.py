@@ -7,7 +7,7 @@ import sys
 
 import click
 
-from .cli import TEMPERATURE_HELP, _check_temperatures, _load, _local_executor, _out, _temperatures, cli
+from .cli import _check_temperatures, _load, _local_executor, _out, _temperatures, cli
 from .errors import InputError
 
 

@@ -248,7 +248,7 @@ class ModalResult(Result):
             return [f"Mode shapes: {V.shape[0]} DOFs each; see --format json (\"shape\") or --plot"]
         what = "floor" if self.kind == "shear_frame" else "DOF"
         heads = "".join(f"  {'mode ' + str(m.number):>9}" for m in self.modes)
-        out = [f"Mode shapes (largest component 1):", f"{what:>5}{heads}"]
+        out = ["Mode shapes (largest component 1):", f"{what:>5}{heads}"]
         for part, name in ((np.real, "Re"), (np.imag, "Im")):
             block = part(V)
             if name == "Im" and np.max(np.abs(block)) < 5e-5:
