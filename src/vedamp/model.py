@@ -224,7 +224,7 @@ class Model:
         """True when the structure or a layer holds sparse matrices (sparse solvers are used)."""
         return self.structure.sparse or any(is_sparse(layer.matrix) for layer in self.layers)
 
-    def undamped_modes(self, count: int | None = None):
+    def undamped_modes(self, count: int | None = None, stiffness_solve=None):
         """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes.
 
         Parameters
@@ -235,11 +235,20 @@ class Model:
             (``scipy.sparse.linalg.eigsh`` about σ = 0, one sparse LU of K),
             never from a dense eigensolver, and ``count`` is required.
 
+        stiffness_solve : callable, optional
+            ``x = K⁻¹ b`` from a factorisation the caller holds (sparse
+            structures: the shift-invert solve then takes no LU of its own).
+
         Returns
         -------
         omega : ndarray, shape (count,)
         phi : ndarray, shape (n, count)
             ``φᵀ M φ = I``.
+
+        Notes
+        -----
+        A sparse structure's modes of an earlier call for at least ``count``
+        modes are reused (the lowest ``count`` of them).
         """
         n = self.n
         count = n if count is None else int(count)
@@ -247,9 +256,11 @@ class Model:
             raise InputError("lowest", f"must lie in 1..{n}, got {count}")
         key = count if self.structure.sparse else n
         cached = next((c for k, c in self._undamped if k == key), None)
+        if cached is None and self.structure.sparse:
+            cached = next((c for k, c in sorted(self._undamped, key=lambda kc: kc[0]) if k >= key), None)
         if cached is None:
             if self.structure.sparse and count < n - 1:
-                cached = _lowest_sparse(self.structure.stiffness, self.structure.mass, count)
+                cached = _lowest_sparse(self.structure.stiffness, self.structure.mass, count, stiffness_solve)
             else:
                 cached = _all_undamped(self.structure.stiffness, self.structure.mass)
             self._undamped.append((key, cached))
@@ -307,16 +318,20 @@ def _all_undamped(K, M):
     return np.sqrt(lam), Linv.T @ y
 
 
-def _lowest_sparse(K, M, count):
+def _lowest_sparse(K, M, count, stiffness_solve=None):
     """The ``count`` lowest eigenpairs of ``K φ = ω² M φ`` by sparse shift-invert Lanczos.
 
     The starting vector is seeded, so that the same model gives the same
-    numbers run after run (ARPACK's default is random).
+    numbers run after run (ARPACK's default is random).  ``stiffness_solve``
+    (``b ↦ K⁻¹ b``), if given, is the shift-invert operator at σ = 0.
     """
     import scipy.sparse.linalg as spla
 
     v0 = np.random.default_rng(0).standard_normal(K.shape[0])
-    lam, phi = spla.eigsh(K.tocsc(), k=count, M=M.tocsc(), sigma=0.0, which="LM", v0=v0)
+    opinv = None
+    if stiffness_solve is not None:
+        opinv = spla.LinearOperator(K.shape, matvec=stiffness_solve, dtype=float)
+    lam, phi = spla.eigsh(K.tocsc(), k=count, M=M.tocsc(), sigma=0.0, which="LM", v0=v0, OPinv=opinv)
     order = np.argsort(lam)
     lam, phi = lam[order][:count], phi[:, order][:, :count]
     phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))

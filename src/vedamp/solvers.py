@@ -120,6 +120,8 @@ def _exact_applies(limit_name: str):
 
 register("modes", "continuation", "vedamp.modal:continuation_modes",
          "homotopy continuation from the undamped modes (any alpha, any size)")
+register("modes", "projection", "vedamp.projected_modes:projection_modes",
+         "nonlinear Rayleigh-Ritz on a search space, one factorisation of K (any alpha; large models)")
 register("modes", "exact", "vedamp.exact:exact_modes",
          "the homotopy followed through exact spectra (rational alpha, small models)",
          _exact_applies("EXACT_MODES_PENCIL"))

@@ -1,0 +1,189 @@
+"""Search spaces for nonlinear eigenproblems: orthonormal bases and projected split operators.
+
+The lowest eigenpairs of a large ``T(s) = Σ_k f_k(s) A_k`` lie, to rounding,
+in a subspace of modest dimension.  A :class:`Subspace` holds a real basis
+``V`` (``n × k``, orthonormal) of the first ``n`` unknowns of an operator of
+size ``N = n + m`` — for a structure: the structural degrees of freedom,
+the last ``m`` unknowns being the internal degrees of freedom of series
+dampers, which are always kept whole.  The full basis is::
+
+    W = [ V  0 ]        (N × (k + m))
+        [ 0  I ]
+
+and each term is projected once, ``Wᵀ A_k W`` (the ``n × n`` block as
+``Vᵀ A V``, the couplings as ``Vᵀ A_si`` and ``A_is V``), then updated by
+blocks as ``V`` grows: no product is formed twice.  :meth:`Subspace.operator`
+returns the small dense :class:`~vedamp.nep.split.SplitOperator` with the same
+scalar functions (so the same batch of problems, and the same homotopy).
+
+Why real bases: for a complex-symmetric ``T`` (symmetric ``A_k``) the left
+eigenvectors are the conjugates of the right ones; a real ``V`` holding the
+real and imaginary parts of the right eigenvectors holds the left ones too,
+so the projection is two-sided and the eigenvalue error is of the order of
+the *square* of the residual.  With the internal block kept whole the same
+holds for the augmented (non-symmetric) operator of series dampers.
+
+Nothing here knows about structures; :mod:`vedamp.projected_modes` builds
+the search spaces of the lowest modes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .split import SplitOperator
+
+__all__ = ["Subspace", "orthonormal_extension"]
+
+#: A new direction whose share outside the basis is below this (relative to its length) adds nothing.
+DROP = 1e-10
+
+
+def orthonormal_extension(V: np.ndarray, Z: np.ndarray, drop: float = DROP) -> np.ndarray:
+    """Orthonormal columns spanning the part of ``span(Z)`` outside ``span(V)``.
+
+    Block classical Gram–Schmidt, twice against ``V``, then a column-pivoted
+    QR of the block, which drops directions whose share outside ``V`` (and
+    outside the block's earlier columns) is below ``drop`` times their length.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, k)
+        Orthonormal (may have no columns).
+    Z : ndarray, shape (n, b)
+        Real.
+
+    Returns
+    -------
+    ndarray, shape (n, b') with b' <= b
+    """
+    import scipy.linalg as sla
+
+    Z = np.array(Z, dtype=float)
+    norms = np.linalg.norm(Z, axis=0)
+    Z = Z[:, norms > 0] / norms[norms > 0]
+    if Z.shape[1] == 0:
+        return np.zeros((V.shape[0], 0))
+    for _ in range(2):
+        if V.shape[1]:
+            Z -= V @ (V.T @ Z)
+    Q, R, _ = sla.qr(Z, mode="economic", pivoting=True)
+    keep = np.abs(np.diag(R)) > drop
+    Q = Q[:, keep]
+    if V.shape[1] and Q.shape[1]:  # the QR's rounding brings back a little of V
+        Q -= V @ (V.T @ Q)
+        Q, _ = np.linalg.qr(Q)
+    return Q
+
+
+def _blocks(A, n):
+    """``(A_ss, A_si, A_is, A_ii)`` of a square matrix split after row/column ``n``; None for an empty block."""
+    sparse = hasattr(A, "tocsr")
+    A = A.tocsr() if sparse else np.asarray(A)
+
+    def part(rows, cols, dense=False):
+        B = A[rows, cols]
+        if sparse:
+            if B.nnz == 0:
+                return None
+            return B.toarray() if dense else B.tocsr()
+        return B if np.any(B) else None
+
+    N = A.shape[0]
+    return (part(slice(0, n), slice(0, n)), part(slice(0, n), slice(n, N), True),
+            part(slice(n, N), slice(0, n), True), part(slice(n, N), slice(n, N), True))
+
+
+def _symmetric(A) -> bool:
+    if A is None:
+        return True
+    if hasattr(A, "tocsr"):
+        D = (A - A.T).tocsr()
+        return D.nnz == 0 or float(np.max(np.abs(D.data))) == 0.0
+    return bool(np.array_equal(A, A.T))
+
+
+class Subspace:
+    """A growing real orthonormal basis of the first ``n`` unknowns of ``op`` and the projected terms.
+
+    Parameters
+    ----------
+    op : SplitOperator
+        Dense or sparse, of size ``N = n + m``.
+    n : int
+        Unknowns spanned by the basis; the other ``m`` are kept whole.
+    """
+
+    def __init__(self, op: SplitOperator, n: int):
+        self.op = op
+        self.n = int(n)
+        self.m = op.size - self.n
+        self.blocks = [_blocks(t.matrix, self.n) for t in op.terms]
+        self.symmetric = [_symmetric(b[0]) for b in self.blocks]
+        dtype = [np.result_type(*(x for x in b if x is not None), float) if any(x is not None for x in b)
+                 else np.float64 for b in self.blocks]
+        self.V = np.zeros((self.n, 0))
+        self.ss = [np.zeros((0, 0), dtype=d) for d in dtype]
+        self.si = [np.zeros((0, self.m), dtype=d) for d in dtype]
+        self.is_ = [np.zeros((self.m, 0), dtype=d) for d in dtype]
+
+    @property
+    def dimension(self) -> int:
+        """Columns of ``V``."""
+        return self.V.shape[1]
+
+    def extend(self, Z, drop: float = DROP) -> int:
+        """Add the part of ``span(Z)`` (real, shape (n, b)) outside the basis; returns how many columns were added."""
+        U = orthonormal_extension(self.V, Z, drop)
+        b = U.shape[1]
+        if b == 0:
+            return 0
+        V_old = self.V
+        for k, (ss, si, is_, _) in enumerate(self.blocks):
+            if ss is not None:
+                AU = ss @ U
+                new_cols = V_old.T @ AU  # V_oldᵀ A U
+                new_rows = new_cols.T if self.symmetric[k] else (ss.T @ U).T @ V_old  # Uᵀ A V_old
+                corner = U.T @ AU
+                self.ss[k] = np.block([[self.ss[k], new_cols], [new_rows, corner]])
+            else:
+                self.ss[k] = np.pad(self.ss[k], ((0, b), (0, b)))
+            self.si[k] = np.vstack([self.si[k], U.T @ si if si is not None else np.zeros((b, self.m))])
+            self.is_[k] = np.hstack([self.is_[k], is_ @ U if is_ is not None else np.zeros((self.m, b))])
+        self.V = np.hstack([V_old, U])
+        return b
+
+    def term_matrices(self, Y=None) -> list:
+        """Projected term matrices ``W_Yᵀ A_k W_Y``, shape (l + m, l + m), with ``W_Y = W diag(Y, I)``.
+
+        Parameters
+        ----------
+        Y : ndarray, shape (k, l), optional
+            Orthonormal coordinates of a smaller basis ``V Y`` (all of ``V`` by default).
+        """
+        out = []
+        for k, (_, _, _, ii) in enumerate(self.blocks):
+            ss, si, is_ = self.ss[k], self.si[k], self.is_[k]
+            if Y is not None:
+                ss, si, is_ = Y.T @ ss @ Y, Y.T @ si, is_ @ Y
+            iib = np.zeros((self.m, self.m)) if ii is None else ii
+            out.append(np.block([[ss, si], [is_, iib]]))
+        return out
+
+    def operator(self, Y=None) -> SplitOperator:
+        """The projected problem: a dense SplitOperator of size ``l + m``, the same functions and problems."""
+        terms = [t.replaced(matrix=A) for t, A in zip(self.op.terms, self.term_matrices(Y))]
+        return self.op.with_terms(terms)
+
+    def lift(self, coords, Y=None) -> np.ndarray:
+        """Full vectors ``W_Y c`` of coordinates ``c`` (shape (B, l + m)), shape (B, N)."""
+        coords = np.atleast_2d(coords)
+        l = coords.shape[1] - self.m
+        basis_coords = coords[:, :l] if Y is None else coords[:, :l] @ Y.T
+        out = np.empty((len(coords), self.n + self.m), dtype=np.result_type(coords, float))
+        if np.iscomplexobj(basis_coords):  # two real products: no complex copy of V
+            out[:, :self.n] = basis_coords.real @ self.V.T + 1j * (basis_coords.imag @ self.V.T)
+        else:
+            out[:, :self.n] = basis_coords @ self.V.T
+        out[:, self.n:] = coords[:, l:]
+        return out

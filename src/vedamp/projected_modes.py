@@ -1,0 +1,373 @@
+"""The lowest modes of large models by projection: one factorisation of ``K`` per structure.
+
+The ``"projection"`` method of :func:`vedamp.modes_at` — a nonlinear
+Rayleigh–Ritz iteration (H. Voss, *An Arnoldi method for nonlinear eigenvalue
+problems*, BIT 44, 2004) with a fixed preconditioner:
+
+1. **Search space.**  ``V`` starts from the ``K + extra`` lowest undamped
+   modes (sparse shift-invert Lanczos about σ = 0 with the LU of ``K``),
+   the static responses ``K⁻¹ E_g`` to every damper location and, for layers
+   and inherent damping, ``K⁻¹ A Φ``; a series damper's internal degrees of
+   freedom are kept whole (:class:`vedamp.nep.projection.Subspace`).
+2. **Projected problem.**  Each term of the augmented operator is projected
+   once, ``Vᵀ A_k V`` (updated by blocks as ``V`` grows), and the small
+   problem is solved by the same homotopy continuation as the full one
+   (:func:`vedamp.nep.continuation.continuation`), started from the modes of
+   the projected undamped problem.  Because ``V`` holds the undamped modes,
+   the ``K`` lowest of those are the ``K`` lowest undamped modes of the full
+   structure (checked to 1e-8), so mode ``i`` is still the branch continued
+   from undamped mode ``i``.
+3. **Full residual test.**  Every eigenpair is lifted to the full problem and
+   its relative residual measured exactly as the certificate of
+   :class:`vedamp.Mode` (``diag(K)^-½`` scaling).  Pairs above the tolerance
+   give the new directions ``K⁻¹ D(s) x`` (residual inverse iteration with the
+   shift σ = 0: the same LU), real and imaginary parts, orthogonalised twice;
+   repeat.
+4. **Sweeps.**  Temperatures are solved one after the other on one growing
+   space: each starts from the undamped modes, the static responses and the
+   previous temperature's eigenvectors (a small basis in the coordinates of
+   ``V``, so that nothing of size ``n`` is recomputed) and adds only what it
+   lacks.  The factorisation, the undamped modes and the final space are kept
+   for the next call on a structure with the same ``M`` and ``K``
+   (:func:`clear_cache`).
+
+Dense models take the same path with a dense Cholesky factor of ``K``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .errors import ConvergenceError
+from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, ContinuationOptions, continuation
+from .nep.projection import Subspace, orthonormal_extension
+
+__all__ = ["ProjectionOptions", "projection_modes", "clear_cache"]
+
+
+@dataclass(frozen=True)
+class ProjectionOptions:
+    """Settings of :func:`projection_modes`.
+
+    Parameters
+    ----------
+    tol : float
+        An eigenpair is converged when its relative residual (the certificate
+        of :class:`vedamp.Mode`) is at most this.
+    accept : float
+        When the space stops growing (every new direction already in it, to
+        rounding) pairs up to this residual are accepted; above it the mode
+        fails.
+    max_iterations : int
+        Expansions per temperature.
+    extra_modes : int or None
+        Undamped modes beyond the ``K`` wanted in the starting space (default
+        ``max(5, K // 2)``).
+    max_dimension : int or None
+        The space is compressed to the last temperature's own basis when it
+        grows beyond this many columns (default: what 1 GB of ``n``-vectors
+        holds, at least 100).
+    continuation : ContinuationOptions, optional
+        For the projected problems.
+    """
+
+    tol: float = 1e-14
+    accept: float = 1e-11
+    max_iterations: int = 40
+    extra_modes: int | None = None
+    max_dimension: int | None = None
+    continuation: ContinuationOptions | None = None
+
+
+def _options(options) -> ProjectionOptions:
+    if options is None:
+        return ProjectionOptions()
+    if isinstance(options, ContinuationOptions):
+        return ProjectionOptions(continuation=options)
+    if isinstance(options, ProjectionOptions):
+        return options
+    raise TypeError(f"options must be ProjectionOptions or ContinuationOptions, got {options!r}")
+
+
+# -- the factorisation of K, kept per structure ----------------------------------------------------------------
+
+
+class _Factor:
+    """``b ↦ K⁻¹ b`` for real ``b`` (sparse LU with a symmetric ordering, or a dense Cholesky factor)."""
+
+    def __init__(self, K):
+        if hasattr(K, "tocsc"):
+            import scipy.sparse.linalg as spla
+
+            self._lu = spla.splu(K.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                                 options={"SymmetricMode": True})
+            self._solve = self._lu.solve
+        else:
+            import scipy.linalg as sla
+
+            c = sla.cho_factor(np.asarray(K, dtype=float))
+            self._solve = lambda b: sla.cho_solve(c, b)
+
+    def __call__(self, b):
+        b = np.asarray(b)
+        if np.iscomplexobj(b):
+            return self(b.real) + 1j * self(b.imag)
+        return self._solve(np.asarray(b, dtype=float))
+
+
+def _fingerprint(structure) -> str:
+    """Hash of ``M`` and ``K`` (values and pattern): what the factorisation and the undamped modes depend on."""
+    h = hashlib.blake2b(digest_size=16)
+    for A in (structure.mass, structure.stiffness):
+        if hasattr(A, "tocsr"):
+            A = A.tocsr()
+            h.update(b"s" + str(A.shape).encode())
+            for part in (A.data, A.indices, A.indptr):
+                h.update(np.ascontiguousarray(part).tobytes())
+        else:
+            arr = np.ascontiguousarray(np.asarray(A, dtype=float))
+            h.update(b"d" + str(arr.shape).encode() + arr.tobytes())
+    return h.hexdigest()
+
+
+@dataclass
+class _Cached:
+    key: str
+    factor: _Factor
+    basis: np.ndarray | None = None  # the last call's space (structural vectors), the next call's warm start
+
+
+#: The projected undamped frequencies must match the structure's to this (relative).
+MATCH = 1e-4
+
+#: One structure's factorisation and space (the most recent): sweeps call again and again on one structure.
+_CACHE: list = []
+
+
+def clear_cache() -> None:
+    """Forget the kept factorisation and search space (they hold memory of the order of the model's)."""
+    _CACHE.clear()
+
+
+def _cached(model) -> _Cached:
+    key = _fingerprint(model.structure)
+    if _CACHE and _CACHE[0].key == key:
+        return _CACHE[0]
+    _CACHE.clear()
+    entry = _Cached(key, _Factor(model.structure.stiffness))
+    _CACHE.append(entry)
+    return entry
+
+
+# -- the search space ------------------------------------------------------------------------------------------
+
+
+def _static_vectors(model, split, solve, phi):
+    """``K⁻¹ E_g`` of the damper groups and ``K⁻¹ A Φ`` of the layers and inherent damping, columns (n, ·)."""
+    from .assembly import Role
+
+    n = model.n
+    cols = [group.location(n) for group in model.dampers]
+    for role in (Role.LAYER, Role.DAMPING):
+        for k in split.terms_of(role):
+            A = split.terms[k].matrix
+            cols.append(np.asarray(A[:n, :n] @ phi).real)
+    if not cols:
+        return np.zeros((n, 0))
+    return solve(np.hstack(cols))
+
+
+def _max_dimension(opt, n):
+    if opt.max_dimension is not None:
+        return int(opt.max_dimension)
+    return max(100, int(2**30 // (8 * max(n, 1))))
+
+
+# -- the solver ----------------------------------------------------------------------------------------------
+
+
+def projection_modes(model, temperatures, options=None, lowest: int | None = None):
+    """Modes by projection on a search space (the ``"projection"`` method of :func:`vedamp.modes_at`).
+
+    Parameters
+    ----------
+    model : Model
+    temperatures : list of float or None
+        °C (``[None]``: every material at its reference temperature).
+    options : ProjectionOptions or ContinuationOptions, optional
+    lowest : int, optional
+        The ``lowest`` lowest modes (all ``n`` by default; required above
+        :data:`vedamp.limits.ALL_MODES_LIMIT` DOFs).
+
+    Returns
+    -------
+    list of ModalResult
+
+    Raises
+    ------
+    ConvergenceError
+        A branch of the projected problem fails, or an eigenpair does not
+        reach the tolerance on the full problem; the message names the mode.
+    """
+    from .assembly import Role, reduced_operator, residual_scaling
+    from .modal import modal_results, mode_count, problem_temperatures
+
+    opt = _options(options)
+    temps, op_temps = problem_temperatures(temperatures)
+    count = mode_count(model, lowest)
+    n = model.n
+    cache = _cached(model)
+    solve = cache.factor
+    extra = max(5, count // 2) if opt.extra_modes is None else int(opt.extra_modes)
+    n_start = min(n, count + extra) if model.structure.sparse else n
+    if model.structure.sparse and n_start >= n - 1:
+        n_start = count
+    omega_all, phi_all = model.undamped_modes(n_start, stiffness_solve=solve if model.structure.sparse else None)
+    omega0 = omega_all[:count]
+    mop = model.operator(op_temps)
+    split = mop.split
+    sub = Subspace(split, n)
+    sub.extend(phi_all, drop=1e-12)
+    sub.extend(_static_vectors(model, split, solve, phi_all[:, :count]))
+    if cache.basis is not None and cache.basis.shape[0] == n:
+        sub.extend(cache.basis)
+    base = sub.dimension
+    d = residual_scaling(model)
+    red = reduced_operator(model, op_temps)
+    red_scaled = red.scaled(d)
+    (k_mass,) = split.terms_of(Role.MASS)
+    (k_stiff,) = split.terms_of(Role.STIFFNESS)
+    cap = _max_dimension(opt, n)
+
+    branches, previous = [], None
+    for p in range(len(temps)):
+        where = "" if temps[p] is None else f" at {temps[p]:g} °C"
+        # the local basis: the undamped modes, the static responses and the previous temperature's modes
+        Y = np.eye(sub.dimension)[:, :base]
+        if previous is not None:
+            Y = np.hstack([Y, orthonormal_extension(Y, previous)])
+        result = None
+        for _ in range(opt.max_iterations):
+            proj = sub.operator(Y)
+            l = Y.shape[1]
+            starts_s, starts_q = _projected_undamped(proj, k_mass, k_stiff, l, count, omega0, where)
+            brs = continuation(proj, starts_s, starts_q, np.full(count, p), opt.continuation)
+            pairs = _pairs(brs)
+            X = sub.lift(np.array([q for _, q, _ in pairs]), Y) if pairs else np.zeros((0, split.size))
+            s = np.array([z for z, _, _ in pairs], dtype=complex)
+            rel = (red_scaled.relative_residual(s, X[:, :n] / d[None, :], np.full(len(s), p)) if len(s)
+                   else np.zeros(0))
+            failed = [b for b, br in enumerate(brs) if br.status == FAILED]
+            open_ = rel > opt.tol
+            result = (brs, pairs, X, rel)
+            if not open_.any() and not failed:
+                break
+            R = _residual_vectors(red, s[open_], X[open_, :n], p)
+            Z = solve(R.T)
+            added = sub.extend(np.hstack([Z.real, Z.imag]))
+            if added == 0:
+                break
+            Y = np.block([[Y, np.zeros((Y.shape[0], added))], [np.zeros((added, Y.shape[1])), np.eye(added)]])
+        brs, pairs, X, rel = result
+        for b, br in enumerate(brs):
+            if br.status == FAILED:
+                raise ConvergenceError(f"mode {b + 1}{where}: {br.message} (projected problem)", mode=b + 1,
+                                       last=br)
+        for (_, _, b), r in zip(pairs, rel):
+            if not r <= opt.accept:
+                raise ConvergenceError(f"mode {b + 1}{where}: the projection reached a relative residual of only "
+                                       f"{r:.2g}", mode=b + 1, last=brs[b])
+        cut = [b for b, br in enumerate(brs) if br.status == BRANCH_CUT]
+        cut_vectors = dict(zip(cut, sub.lift(np.array([brs[b].vector for b in cut]), Y))) if cut else {}
+        branches.extend(_lifted(brs, pairs, X, cut_vectors))
+        coords = np.array([q[:Y.shape[1]] for _, q, _ in pairs]) @ Y.T if pairs else np.zeros((0, sub.dimension))
+        previous = np.hstack([coords.real.T, coords.imag.T])
+        if sub.dimension > cap and p + 1 < len(temps):
+            sub, base, previous = _compressed(sub, Y, base, previous, split, n)
+    cache.basis = sub.V[:, base:] if sub.dimension > base else None
+    if cache.basis is not None and cache.basis.shape[1] > cap // 2:
+        cache.basis = None
+    return modal_results(model, temps, branches, omega0)
+
+
+def _compressed(sub, Y, base, previous, split, n):
+    """A new space of the base columns and the last local basis (when the space grew beyond its cap)."""
+    keep = sub.V[:, :base]
+    rest = sub.V @ Y
+    new = Subspace(split, n)
+    new.extend(keep, drop=1e-12)
+    new.extend(rest)
+    coords = new.V.T @ (sub.V @ previous)
+    return new, base, coords
+
+
+def _projected_undamped(proj, k_mass, k_stiff, l, count, omega0, where):
+    """Starts of the projected continuation: the ``count`` lowest modes of the projected undamped problem.
+
+    They are the full structure's lowest undamped modes (the space holds
+    them).  Each must be nearer to its own undamped frequency than to any
+    other, and within :data:`MATCH` relative of it: the lowest frequencies of
+    a tall finite-element frame hold only a few digits in a Rayleigh quotient
+    (``Vᵀ K V`` is formed with an absolute error of ``ε ‖K‖``, far above
+    ``ω₁²‖M‖``), which is the accuracy of the full problem too.
+    """
+    import scipy.linalg as sla
+
+    Kp = np.asarray(proj.terms[k_stiff].matrix)[:l, :l].real
+    Mp = np.asarray(proj.terms[k_mass].matrix)[:l, :l].real
+    lam, y = sla.eigh(0.5 * (Kp + Kp.T), 0.5 * (Mp + Mp.T), subset_by_index=[0, count - 1])
+    omega = np.sqrt(np.abs(lam))
+    nearest = np.argmin(np.abs(omega[:, None] - omega0[None, :]), axis=1)
+    same = np.abs(omega0[nearest] - omega0) <= 1e-8 * np.abs(omega0)  # equal frequencies: either is its own
+    bad = (np.abs(omega - omega0) > MATCH * np.abs(omega0)) | ~same
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ConvergenceError(f"mode {i + 1}{where}: the projected undamped problem has omega = {omega[i]:.10g} "
+                               f"rad/s, the structure {omega0[i]:.10g} rad/s (the search space lost it)", mode=i + 1)
+    q = np.zeros((count, proj.size), dtype=complex)
+    q[:, :l] = y.T
+    return 1j * omega, q
+
+
+def _pairs(brs):
+    """``(eigenvalue, coordinates, branch index)`` of every eigenpair the branches reached (two per overdamped)."""
+    out = []
+    for b, br in enumerate(brs):
+        if br.status == OVERDAMPED:
+            out.extend((complex(r), np.asarray(v, dtype=complex), b) for r, v in zip(br.real_roots, br.real_vectors))
+        elif br.status in (CONVERGED, FAILED):
+            out.append((complex(br.eigenvalue), np.asarray(br.vector, dtype=complex), b))
+    return out
+
+
+def _residual_vectors(red, s, Xs, p):
+    """``D(s) x`` of the reduced operator for pairs ``(s, x)``, shape (B, n)."""
+    if not len(s):
+        return np.zeros((0, red.size), dtype=complex)
+    f, _ = red.coefficients(s, np.full(len(s), p))
+    R = np.zeros((len(s), red.size), dtype=complex)
+    XT = np.ascontiguousarray(Xs.T)
+    for k, term in enumerate(red.terms):
+        A = term.matrix
+        AX = (A @ XT.real) + 1j * (A @ XT.imag)
+        R += (AX * f[:, k][None, :]).T
+    return R
+
+
+def _lifted(brs, pairs, X, cut_vectors):
+    """The branches with their eigenvectors on the full problem (``cut_vectors``: of the branches at the cut)."""
+    vec = {}
+    for (_, _, b), x in zip(pairs, X):
+        vec.setdefault(b, []).append(x)
+    out = []
+    for b, br in enumerate(brs):
+        if br.status == OVERDAMPED:
+            out.append(replace(br, vector=vec[b][0], real_vectors=tuple(vec[b])))
+        elif b in vec:
+            out.append(replace(br, vector=vec[b][0]))
+        else:  # branch cut: no eigenvalue reached; the structural part of its last vector is all a Mode shows
+            out.append(replace(br, vector=cut_vectors[b]))
+    return out
