@@ -326,7 +326,9 @@ def modes_at(model, temperatures, options=None, lowest: int | None = None,
         degrees of freedom).
     method : str, optional
         A name of :data:`vedamp.solvers.MODE_METHODS`: ``"continuation"``
-        (the default) or ``"exact"`` (rational α, small models).
+        (the default for dense models), ``"projection"`` (the default for
+        sparse ones: :func:`vedamp.solvers.default_mode_method`) or
+        ``"exact"`` (rational α, small models).
 
     Returns
     -------

@@ -27,9 +27,10 @@ problems*, BIT 44, 2004) with a fixed preconditioner:
    space: each starts from the undamped modes, the static responses and the
    previous temperature's eigenvectors (a small basis in the coordinates of
    ``V``, so that nothing of size ``n`` is recomputed) and adds only what it
-   lacks.  The factorisation, the undamped modes and the final space are kept
-   for the next call on a structure with the same ``M`` and ``K``
-   (:func:`clear_cache`).
+   lacks.  The factorisation of ``K`` is kept for the next call on a
+   structure with the same ``M`` and ``K`` (:func:`clear_cache`), the
+   undamped modes by the model; the space is not (a call's numbers do not
+   depend on the calls before it).
 
 Dense models take the same path with a dense Cholesky factor of ``K``.
 """
@@ -37,7 +38,7 @@ Dense models take the same path with a dense Cholesky factor of ``K``.
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -137,18 +138,23 @@ def _fingerprint(structure) -> str:
 class _Cached:
     key: str
     factor: _Factor
-    basis: np.ndarray | None = None  # the last call's space (structural vectors), the next call's warm start
+    undamped: dict = field(default_factory=dict)  # count -> (omega, phi) of a sparse structure
 
 
 #: The projected undamped frequencies must match the structure's to this (relative).
 MATCH = 1e-4
 
-#: One structure's factorisation and space (the most recent): sweeps call again and again on one structure.
+#: An expansion that leaves a pair's residual above this share of the one before made no progress on it.
+STALL = 0.3
+
+#: One structure's factorisation (the most recent): sweeps of parameters call again and again on one structure.
+#: The undamped modes are kept by the model itself; the search space is not kept across calls, so that a call's
+#: numbers do not depend on the calls before it (a sweep's row equals ``modes`` at its point to the last digit).
 _CACHE: list = []
 
 
 def clear_cache() -> None:
-    """Forget the kept factorisation and search space (they hold memory of the order of the model's)."""
+    """Forget the kept factorisation of ``K`` (it holds memory of the order of the model's)."""
     _CACHE.clear()
 
 
@@ -225,19 +231,25 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
     n_start = min(n, count + extra) if model.structure.sparse else n
     if model.structure.sparse and n_start >= n - 1:
         n_start = count
-    omega_all, phi_all = model.undamped_modes(n_start, stiffness_solve=solve if model.structure.sparse else None)
+    if model.structure.sparse and n_start in cache.undamped:  # a sweep of parameters: the same structure again
+        omega_all, phi_all = cache.undamped[n_start]
+    else:
+        omega_all, phi_all = model.undamped_modes(n_start, stiffness_solve=solve if model.structure.sparse else None)
+        if model.structure.sparse:
+            cache.undamped = {n_start: (omega_all, phi_all)}
     omega0 = omega_all[:count]
     mop = model.operator(op_temps)
-    split = mop.split
-    sub = Subspace(split, n)
-    sub.extend(phi_all, drop=1e-12)
-    sub.extend(_static_vectors(model, split, solve, phi_all[:, :count]))
-    if cache.basis is not None and cache.basis.shape[0] == n:
-        sub.extend(cache.basis)
-    base = sub.dimension
+    # everything in the equilibrated coordinates y = S⁻¹x, S = diag(K)^-½ (the certificate's): finite-element
+    # DOFs differ in units by up to ten decades, and Vᵀ A V would otherwise carry the rounding of the stiffest
     d = residual_scaling(model)
-    red = reduced_operator(model, op_temps)
-    red_scaled = red.scaled(d)
+    d_full = np.ones(mop.split.size)
+    d_full[:n] = d
+    split = mop.split.scaled(d_full)
+    sub = Subspace(split, n)
+    sub.extend(phi_all / d[:, None], drop=1e-12)
+    sub.extend(_static_vectors(model, mop.split, solve, phi_all[:, :count]) / d[:, None])
+    base = sub.dimension
+    red_scaled = reduced_operator(model, op_temps).scaled(d)
     (k_mass,) = split.terms_of(Role.MASS)
     (k_stiff,) = split.terms_of(Role.STIFFNESS)
     cap = _max_dimension(opt, n)
@@ -249,7 +261,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         Y = np.eye(sub.dimension)[:, :base]
         if previous is not None:
             Y = np.hstack([Y, orthonormal_extension(Y, previous)])
-        result = None
+        result, last = None, {}
         for _ in range(opt.max_iterations):
             proj = sub.operator(Y)
             l = Y.shape[1]
@@ -258,15 +270,20 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
             pairs = _pairs(brs)
             X = sub.lift(np.array([q for _, q, _ in pairs]), Y) if pairs else np.zeros((0, split.size))
             s = np.array([z for z, _, _ in pairs], dtype=complex)
-            rel = (red_scaled.relative_residual(s, X[:, :n] / d[None, :], np.full(len(s), p)) if len(s)
-                   else np.zeros(0))
+            rel = red_scaled.relative_residual(s, X[:, :n], np.full(len(s), p)) if len(s) else np.zeros(0)
             failed = [b for b, br in enumerate(brs) if br.status == FAILED]
             open_ = rel > opt.tol
             result = (brs, pairs, X, rel)
             if not open_.any() and not failed:
                 break
-            R = _residual_vectors(red, s[open_], X[open_, :n], p)
-            Z = solve(R.T)
+            # a pair whose residual no longer falls is at the rounding level of the full problem: stop there
+            keys = _pair_keys(pairs)
+            progress = np.array([not (k in last and r > STALL * last[k]) for k, r in zip(keys, rel)], dtype=bool)
+            last = dict(zip(keys, rel))
+            if not failed and not (open_ & (progress | (rel > opt.accept))).any():
+                break
+            R = _residual_vectors(red_scaled, s[open_], X[open_, :n], p)
+            Z = solve(R.T / d[:, None]) / d[:, None]  # (S K S)⁻¹ r
             added = sub.extend(np.hstack([Z.real, Z.imag]))
             if added == 0:
                 break
@@ -282,14 +299,13 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
                                        f"{r:.2g}", mode=b + 1, last=brs[b])
         cut = [b for b, br in enumerate(brs) if br.status == BRANCH_CUT]
         cut_vectors = dict(zip(cut, sub.lift(np.array([brs[b].vector for b in cut]), Y))) if cut else {}
+        X = X * d_full[None, :]
+        cut_vectors = {b: v * d_full for b, v in cut_vectors.items()}
         branches.extend(_lifted(brs, pairs, X, cut_vectors))
         coords = np.array([q[:Y.shape[1]] for _, q, _ in pairs]) @ Y.T if pairs else np.zeros((0, sub.dimension))
         previous = np.hstack([coords.real.T, coords.imag.T])
         if sub.dimension > cap and p + 1 < len(temps):
             sub, base, previous = _compressed(sub, Y, base, previous, split, n)
-    cache.basis = sub.V[:, base:] if sub.dimension > base else None
-    if cache.basis is not None and cache.basis.shape[1] > cap // 2:
-        cache.basis = None
     return modal_results(model, temps, branches, omega0)
 
 
@@ -318,8 +334,12 @@ def _projected_undamped(proj, k_mass, k_stiff, l, count, omega0, where):
 
     Kp = np.asarray(proj.terms[k_stiff].matrix)[:l, :l].real
     Mp = np.asarray(proj.terms[k_mass].matrix)[:l, :l].real
-    lam, y = sla.eigh(0.5 * (Kp + Kp.T), 0.5 * (Mp + Mp.T), subset_by_index=[0, count - 1])
-    omega = np.sqrt(np.abs(lam))
+    # as 1/ω² of Mp y = μ Kp y (shift-invert about 0): in equilibrated coordinates Kp is well scaled, while Mp
+    # is nearly singular along stiff, light DOFs, and the Cholesky factor of eigh(Kp, Mp) would spoil ω₁
+    mu, y = sla.eigh(0.5 * (Mp + Mp.T), 0.5 * (Kp + Kp.T), subset_by_index=[l - count, l - 1])
+    mu, y = mu[::-1], y[:, ::-1]
+    y = y / np.linalg.norm(y, axis=0)
+    omega = 1.0 / np.sqrt(np.abs(mu))
     nearest = np.argmin(np.abs(omega[:, None] - omega0[None, :]), axis=1)
     same = np.abs(omega0[nearest] - omega0) <= 1e-8 * np.abs(omega0)  # equal frequencies: either is its own
     bad = (np.abs(omega - omega0) > MATCH * np.abs(omega0)) | ~same
@@ -341,6 +361,15 @@ def _pairs(brs):
         elif br.status in (CONVERGED, FAILED):
             out.append((complex(br.eigenvalue), np.asarray(br.vector, dtype=complex), b))
     return out
+
+
+def _pair_keys(pairs):
+    """``(branch, root)`` of each pair: the same eigenpair from one iteration to the next."""
+    keys, seen = [], {}
+    for _, _, b in pairs:
+        seen[b] = seen.get(b, -1) + 1
+        keys.append((b, seen[b]))
+    return keys
 
 
 def _residual_vectors(red, s, Xs, p):

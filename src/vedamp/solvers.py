@@ -5,10 +5,16 @@ of named methods, and ``method=`` picks one.
 
 ``modes(model, T, method=...)`` — :data:`MODE_METHODS`:
 
-``"continuation"`` (default)
+``"continuation"`` (default for dense models)
     Homotopy continuation of each undamped mode (:mod:`vedamp.nep.continuation`):
     any α, dense or sparse models of any size, batched over modes and
     temperatures.
+``"projection"`` (default for sparse models)
+    Nonlinear Rayleigh–Ritz (:mod:`vedamp.projected_modes`): the same
+    continuation on a small projected problem whose search space starts from
+    the undamped modes and static damper responses and grows by preconditioned
+    residuals, one factorisation of ``K`` per structure (kept across calls),
+    every eigenpair checked by its residual on the full problem.
 ``"exact"``
     For rational α = p/q: the same homotopy followed through the *exact*
     spectrum of the linearised matrix polynomial at each step
@@ -50,7 +56,8 @@ from typing import Callable
 
 from .errors import InputError
 
-__all__ = ["Method", "MODE_METHODS", "SPECTRUM_METHODS", "register", "mode_method", "spectrum_method"]
+__all__ = ["Method", "MODE_METHODS", "SPECTRUM_METHODS", "register", "mode_method", "spectrum_method",
+           "default_mode_method"]
 
 
 @dataclass(frozen=True)
@@ -132,9 +139,22 @@ register("spectrum", "exact", "vedamp.exact:exact_spectra",
          _exact_applies("EXACT_SPECTRUM_PENCIL"))
 
 
+def default_mode_method(model) -> str:
+    """The modes method used when none is named: ``"projection"`` for sparse models, else ``"continuation"``.
+
+    Both give the same eigenvalues (to 1e-9 relative where an eigenvalue holds
+    that many digits: ``tests/test_projection.py``); on sparse models the
+    projection takes one factorisation of ``K`` instead of several sparse LUs
+    per mode.  Small dense models are solved faster by the batched dense
+    continuation.
+    """
+    return "projection" if model.sparse else "continuation"
+
+
 def _lookup(problem: str, name, model) -> Method:
     registry = _REGISTRIES[problem]
-    name = _DEFAULTS[problem] if name is None else name
+    if name is None:
+        name = default_mode_method(model) if problem == "modes" else _DEFAULTS[problem]
     method = registry.get(name)
     if method is None:
         from .hints import did_you_mean
