@@ -284,10 +284,14 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
                 break
             R = _residual_vectors(red_scaled, s[open_], X[open_, :n], p)
             Z = solve(R.T / d[:, None]) / d[:, None]  # (S K S)⁻¹ r
-            added = sub.extend(np.hstack([Z.real, Z.imag]))
-            if added == 0:
+            Z = np.hstack([Z.real, Z.imag])
+            added = sub.extend(Z)
+            # the local basis takes the new directions, whether new to the space or only to this temperature's basis
+            Y = np.vstack([Y, np.zeros((added, Y.shape[1]))])
+            more = orthonormal_extension(Y, sub.V.T @ Z)
+            if more.shape[1] == 0:
                 break
-            Y = np.block([[Y, np.zeros((Y.shape[0], added))], [np.zeros((added, Y.shape[1])), np.eye(added)]])
+            Y = np.hstack([Y, more])
         brs, pairs, X, rel = result
         for b, br in enumerate(brs):
             if br.status == FAILED:
