@@ -54,8 +54,12 @@ def assert_same(model, temperatures, lowest=None, rel=REL, skip=()):
                 continue
             assert np.all(np.abs(za - zb) <= rel * np.abs(zb)), (a.temperature, i + 1, za, zb)
             assert ma.residual is None or ma.residual < 1e-12
-        # S_m at ω₁ near resonance: a 5e-9 uncertain ω₁ (mode 1 of the 840-DOF beam) moves it by 1e-7
-        assert a.sum_of_drifts == pytest.approx(b.sum_of_drifts, rel=1e-5 if 1 in skip else 1e-8)
+        # S_m = drifts of D(iω₁)⁻¹ M r, two backward-stable solves (GMRES here, a sparse LU there): they differ
+        # by the condition number of D(iω₁) times ε — about 1/γ₁ at resonance, and up to 1e9 for finite-element
+        # matrices (README) — and a 5e-9 uncertain ω₁ (mode 1 of the 840-DOF beam) moves it by 1e-7
+        gamma = max(b.modes[0].damping_ratio, 1e-300)
+        tol = 1e-5 if 1 in skip else 1e-7 + 1e-15 / gamma
+        assert a.sum_of_drifts == pytest.approx(b.sum_of_drifts, rel=tol)
     return proj, cont
 
 

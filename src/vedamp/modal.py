@@ -397,7 +397,7 @@ def continuation_modes(model, temperatures, options: ContinuationOptions | None 
     return modal_results(model, temps, branches, omega0)
 
 
-def modal_results(model, temperatures, branches, omega0) -> list[ModalResult]:
+def modal_results(model, temperatures, branches, omega0, sums_of_drifts=None) -> list[ModalResult]:
     """ModalResults from the ends of the branches of every mode at every temperature.
 
     Computes the residuals of every eigenpair (both roots of an overdamped
@@ -412,6 +412,9 @@ def modal_results(model, temperatures, branches, omega0) -> list[ModalResult]:
         overdamped or branch_cut).
     omega0 : ndarray
         Undamped frequencies the modes start from, rad/s.
+    sums_of_drifts : callable, optional
+        ``sums_of_drifts(omega1) -> S_m`` per temperature (a solver's own way
+        to them); :func:`vedamp.response.sum_of_drifts_at` by default.
     """
     temps, op_temps = problem_temperatures(temperatures)
     n_dof, n = model.n, len(omega0)
@@ -431,7 +434,7 @@ def modal_results(model, temperatures, branches, omega0) -> list[ModalResult]:
             residual[b] = max(residual[b] or 0.0, float(r))
     all_modes = [_mode(b % n + 1, br, n_dof, residual[b], float(omega0[b % n])) for b, br in enumerate(branches)]
     omega1 = np.array([all_modes[k * n].omega for k in range(len(temps))])
-    sm = sum_of_drifts_at(model, omega1, op_temps)
+    sm = sum_of_drifts_at(model, omega1, op_temps) if sums_of_drifts is None else sums_of_drifts(omega1)
     return [ModalResult(None if temps[k] is None else float(temps[k]), tuple(all_modes[k * n:(k + 1) * n]),
                         float(sm[k]), model.structure.kind) for k in range(len(temps))]
 

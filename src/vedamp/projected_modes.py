@@ -147,6 +147,12 @@ MATCH = 1e-4
 #: An expansion that leaves a pair's residual above this share of the one before made no progress on it.
 STALL = 0.3
 
+#: Backward error GMRES must reach for the sum of drifts.
+GMRES_TOL = 1e-15
+
+#: GMRES steps allowed for the sum of drifts (each one solve with the factor of K) before the sparse LU decides.
+GMRES_STEPS = 30
+
 #: One structure's factorisation (the most recent): sweeps of parameters call again and again on one structure.
 #: The undamped modes are kept by the model itself; the search space is not kept across calls, so that a call's
 #: numbers do not depend on the calls before it (a sweep's row equals ``modes`` at its point to the last digit).
@@ -310,7 +316,73 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         previous = np.hstack([coords.real.T, coords.imag.T])
         if sub.dimension > cap and p + 1 < len(temps):
             sub, base, previous = _compressed(sub, Y, base, previous, split, n)
-    return modal_results(model, temps, branches, omega0)
+    def sums(omega1):
+        return np.array([_sum_of_drifts(model, sub, split, d, solve, w, p, op_temps) for p, w in enumerate(omega1)])
+
+    return modal_results(model, temps, branches, omega0, sums if model.sparse else None)
+
+
+def _sum_of_drifts(model, sub, split, d, solve, omega, p, op_temps):
+    """``S_m(ω)`` of problem ``p`` by GMRES on the equilibrated augmented operator, no factorisation of ``D(iω)``.
+
+    The preconditioner is two-level: the search space (which holds the modes
+    near ``ω``: ``D(iω)`` is nearly singular only along them) solved exactly
+    in the projected problem, plus ``(S K S)⁻¹`` for the rest (at ``ω₁`` the
+    modes outside the space respond nearly statically).  GMRES to a backward
+    error of :data:`GMRES_TOL`; if
+    it does not get there (or the projected matrix is singular: an undamped
+    mode 1) the sparse LU of :func:`vedamp.response.sum_of_drifts_at` decides.  Near an
+    undamped resonance (damping ratios of 1e-16: ``D(iω₁)`` singular to rounding) the LU's answer is rounding
+    noise, while the space resolves the resonant mode: there the two differ, and this one is right (it agrees
+    with the one-mode formula ``x (xᵀb) / ((iω − s₁) xᵀD'(s₁)x)``).
+    """
+    import scipy.linalg as sla
+    import scipy.sparse.linalg as spla
+
+    from .response import sum_of_drifts_at
+
+    def fallback():
+        temp = None if op_temps is None else op_temps[p:p + 1]
+        return float(sum_of_drifts_at(model, np.array([omega]), temp)[0])
+
+    n, N, k = model.n, split.size, sub.dimension
+    s = np.array([1j * omega])
+    f, _ = split.coefficients(s, np.array([p]))
+    f = f[0]
+    C = sum(fk * Pk for fk, Pk in zip(f, sub.term_matrices()))
+    try:
+        with np.errstate(all="raise"):
+            lu = sla.lu_factor(C, check_finite=True)
+    except (ValueError, FloatingPointError, np.linalg.LinAlgError, sla.LinAlgError):
+        return fallback()
+    mats = [t.matrix for t in split.terms]
+    V = sub.V
+
+    def matvec(v):
+        out = np.zeros(N, dtype=complex)
+        for fk, A in zip(f, mats):
+            out += fk * (A @ v)
+        return out
+
+    def precondition(v):
+        y = sla.lu_solve(lu, np.concatenate([V.T @ v[:n], v[n:]]))
+        out = np.empty(N, dtype=complex)
+        out[:n] = V @ y[:k] + solve(v[:n] / d) / d
+        out[n:] = y[k:]
+        return out
+
+    b = np.zeros(N, dtype=complex)
+    b[:n] = -d * (model.structure.mass @ model.structure.ground_influence)
+    # right preconditioning, D P⁻¹ u = b, x = P⁻¹ u: GMRES then measures the true residual; the target is a
+    # backward error, ‖b − D x‖ ≤ GMRES_TOL (‖b‖ + ‖D‖ ‖x‖): near an undamped resonance x is huge and only that holds
+    size = float(np.abs(f) @ sub.row_norms) * np.linalg.norm(precondition(b))
+    op = spla.LinearOperator((N, N), matvec=lambda u: matvec(precondition(u)), dtype=complex)
+    u, info = spla.gmres(op, b, x0=b.copy(), rtol=GMRES_TOL, atol=GMRES_TOL * size, restart=GMRES_STEPS, maxiter=1)
+    x = precondition(u)
+    if info != 0 or not np.all(np.isfinite(x)):
+        return fallback()
+    H = (d * x[:n])[None, :]
+    return float(model.structure.drifts_of(H).sum(axis=1)[0])
 
 
 def _compressed(sub, Y, base, previous, split, n):

@@ -94,6 +94,12 @@ def _blocks(A, n):
             part(slice(n, N), slice(0, n), True), part(slice(n, N), slice(n, N), True))
 
 
+def _inf_norm(A) -> float:
+    if hasattr(A, "tocsr"):
+        return float(abs(A).sum(axis=1).max()) if A.nnz else 0.0
+    return float(np.abs(np.asarray(A)).sum(axis=1).max())
+
+
 def _symmetric(A) -> bool:
     if A is None:
         return True
@@ -122,6 +128,8 @@ class Subspace:
         self.symmetric = [_symmetric(b[0]) for b in self.blocks]
         dtype = [np.result_type(*(x for x in b if x is not None), float) if any(x is not None for x in b)
                  else np.float64 for b in self.blocks]
+        #: ``‖A_k‖_∞`` of each term (a cheap bound of its size)
+        self.row_norms = np.array([_inf_norm(t.matrix) for t in op.terms])
         self.V = np.zeros((self.n, 0))
         self.ss = [np.zeros((0, 0), dtype=d) for d in dtype]
         self.si = [np.zeros((0, self.m), dtype=d) for d in dtype]
