@@ -1,18 +1,28 @@
-"""Benchmark: large sparse models, the ten lowest modes, whole-process time and peak memory.
+"""Benchmark: large sparse models, the ten lowest modes, whole processes on model files, peak memory.
 
-Models from vedamp.generators (a plane frame of beam-column elements by default, about
-10, 10^3, 10^4, 10^5 degrees of freedom) with ten dampers (Kelvin model, k0 = 400 kN/m,
-c0 = 40 kN·s/m, α = 1) in the lowest storeys.  Each run is a separate process that builds
-the model, solves, and reports its own wall time and peak resident memory:
+Models: tall shear frames (storeys of 5000 kg and 2.6e9 N/m, the paper's model file with n storeys)
+and plane frames of beam-column elements (``vedamp.generators.benchmark_model``, nine bays above 10^4
+DOFs, M and K written to ``.npz`` files), each with ten KsB dampers (the paper's: k0 = 400 kN/m,
+c0 = 40 kN·s^α/m, b1 = 3000 kg, Deltane 350) in the lowest storeys, at 20 °C.  Every run is a
+separate process on the model file, timed and measured (peak resident memory, ``wait4``) by this one:
 
-- vedamp: ``vedamp.modes(model, lowest=10)`` — sparse shift-invert Lanczos for the undamped
-  start, then continuation with sparse LU factorisations (any α);
-- baseline (α = 1 only): the linearised problem ``(A − sB) x = 0`` with
-  ``A = [[0, I], [−K, −C]]``, ``B = [[I, 0], [0, M]]`` (K and C including the dampers),
-  ``scipy.sparse.linalg.eigs`` in shift-invert mode about σ = 0, the ten lowest eigenvalues
-  of the upper half plane.
+- vedamp: ``vedamp modes FILE --lowest 10 --format json`` — the command a user runs, default method
+  (``projection`` for sparse models), α = 1; the same at α = 0.5; optionally ``--method continuation``;
+- baseline (α = 1 only): what a user writes in ten lines — the model file read by ``vedamp.load_model``,
+  the dampers' internal DOFs written out (KsB = Kelvin in series with an inerter: mass ``b1``,
+  damping and stiffness ``[[c EEᵀ, −c E], [−c Eᵀ, c I]]``, ``c = a_T c0``), the first-order pencil
+  ``A = [[0, I], [−K̂, −Ĉ]]``, ``B = [[I, 0], [0, M̂]]`` and ``scipy.sparse.linalg.eigs`` in
+  shift-invert mode about σ = 0 (one LU for all modes); the ten lowest of the upper half plane;
+- sweep: ``vedamp sweep FILE -T 0:38:20 --lowest 10`` (20 temperatures) against the one-temperature
+  ``modes`` process.
 
-Run:  python benchmarks/bench_large.py [--kind plane_frame|shear_frame] [--sizes 10 1000 10000 100000]
+Columns: baseline and vedamp time, ratio vedamp / baseline, the α = 0.5 time and its ratio to α = 1,
+the 20-temperature sweep time and its ratio to one temperature, peak memory of the vedamp and baseline
+processes, the largest distance of a vedamp eigenvalue from the baseline's (relative) and the largest
+residual vedamp certified.
+
+Run:  python benchmarks/bench_large.py [--kinds shear_frame plane_frame] [--sizes 1000 10000 100000 1000000]
+      [--continuation] [--no-sweep]
 """
 
 from __future__ import annotations
@@ -20,91 +30,196 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
-
-T_START = time.perf_counter()
+from pathlib import Path
 
 LOWEST = 10
 DAMPERS = 10
+DAMPER = {"k0": 4.0e5, "c0": 4.0e4, "b1": 3000.0}
+TEMPERATURE = 20.0
+SWEEP = "0:38:20"
+
+HEAD = """[structure]
+{structure}
+
+[materials.deltane350]
+reference_temperature = 12.0
+wlf = {{ C1 = 6.71, C2 = 135.0 }}
+
+[[dampers]]
+model = "KsB"
+k0 = {k0}
+c0 = {c0}
+b1 = {b1}
+alpha = {alpha}
+material = "deltane350"
+{placement}
+
+[analysis]
+temperature = {temperature}
+"""
 
 
-def build(n_dof: int, kind: str):
-    from vedamp.generators import benchmark_model
-    from vedamp.rheology import K
+def write_model(directory: Path, kind: str, n_dof: int, alpha: float) -> Path:
+    """A model file (and matrix files) of about ``n_dof`` DOFs with ten KsB dampers; returns its path."""
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{kind}_{n_dof}_alpha{alpha:g}.toml"
+    if kind == "shear_frame":
+        structure = (f'type = "shear_frame"\nmasses = [{", ".join(["5000.0"] * n_dof)}]\n'
+                     f'stiffnesses = [{", ".join(["2.6e9"] * n_dof)}]')
+        placement = f"storeys = {list(range(1, DAMPERS + 1))}"
+    else:
+        import scipy.sparse as sp
 
-    return benchmark_model(n_dof, kind, n_dampers=DAMPERS, network=K(4.0e5, 4.0e4, 1.0))
+        from vedamp.generators import benchmark_model
+
+        model = benchmark_model(n_dof, "plane_frame", n_dampers=DAMPERS)
+        st = model.structure
+        for name, A in (("M", st.mass), ("K", st.stiffness)):
+            target = directory / f"{kind}_{n_dof}_{name}.npz"
+            if not target.exists():
+                sp.save_npz(target, sp.csr_matrix(A), compressed=False)
+        structure = (f'type = "matrices"\nmass = "{kind}_{n_dof}_M.npz"\nstiffness = "{kind}_{n_dof}_K.npz"')
+        placement = f"between = {[list(p) for p in model.dampers[0].placements]}"
+    path.write_text(HEAD.format(structure=structure, placement=placement, alpha=alpha, temperature=TEMPERATURE,
+                                **DAMPER))
+    return path
 
 
-def child_vedamp(n_dof, kind):
-    import vedamp
+def run_measured(cmd, cwd=None) -> dict:
+    """Run a whole process: its wall time (s), peak resident memory (MB, ``wait4`` on its pid) and output."""
+    env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        start = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True, cwd=cwd, env=env)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        err.seek(0)
+        if proc.returncode:
+            raise RuntimeError(f"{' '.join(map(str, cmd[:5]))} ... failed ({proc.returncode}): {err.read()[-400:]}")
+        return {"time": wall, "out": out.read(), "peak_mb": usage.ru_maxrss / 1024.0}
 
-    model = build(n_dof, kind)
-    res = vedamp.modes(model, lowest=LOWEST)
-    return model.n, [[m.eigenvalue.real, m.eigenvalue.imag] for m in res.modes], max(m.residual for m in res.modes)
+
+def vedamp_cmd(*args):
+    return [sys.executable, "-m", "vedamp.cli", *map(str, args)]
 
 
-def child_baseline(n_dof, kind):
+def child_baseline(path: str) -> None:
+    """The ten-line baseline on the model file (α = 1): prints the eigenvalues as JSON."""
     import numpy as np
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
-    model = build(n_dof, kind)
-    n = model.n
-    st = model.structure
-    Kt = sp.csr_matrix(st.stiffness)
-    Ct = sp.csr_matrix((n, n)) if st.damping is None else sp.csr_matrix(st.damping)
-    for group in model.dampers:  # K model: k0 + c0 s (alpha = 1)
-        spring, pot = group.network.children
-        E = sp.csr_matrix(group.location(n))
-        L = E @ E.T
-        Kt = Kt + spring.k * L
-        Ct = Ct + pot.c * L
-    Z = sp.csr_matrix((n, n))
-    I = sp.identity(n, format="csr")
-    A = sp.bmat([[Z, I], [-Kt, -Ct]], format="csc")
-    B = sp.bmat([[I, Z], [Z, sp.csr_matrix(st.mass)]], format="csc")
+    import vedamp
+
+    model = vedamp.load_model(path)
+    n, st = model.n, model.structure
+    (group,) = model.dampers
+    kelvin, inerter = group.network.children
+    spring, pot = kelvin.children
+    c = pot.c * float(group.shift_factor(model.temperature)) ** pot.alpha
+    E = sp.csr_matrix(group.location(n))
+    m = E.shape[1]
+    I_m = sp.identity(m, format="csr")
+    Mh = sp.block_diag([st.mass, inerter.b * I_m], format="csr")
+    Ch = sp.bmat([[c * (E @ E.T), -c * E], [-c * E.T, c * I_m]], format="csr")
+    Kh = sp.bmat([[st.stiffness + spring.k * (E @ E.T), -spring.k * E], [-spring.k * E.T, spring.k * I_m]],
+                 format="csr")
+    N = n + m
+    Z = sp.csr_matrix((N, N))
+    I = sp.identity(N, format="csr")
+    A = sp.bmat([[Z, I], [-Kh, -Ch]], format="csc")
+    B = sp.bmat([[I, Z], [Z, Mh]], format="csc")
     w = spla.eigs(A, k=2 * LOWEST + 2, M=B, sigma=0.0, which="LM", return_eigenvectors=False)
     w = w[w.imag > 0]
     w = w[np.argsort(np.abs(w))][:LOWEST]
-    return n, [[z.real, z.imag] for z in w], None
+    print(json.dumps({"eigenvalues": [[z.real, z.imag] for z in w]}))
 
 
-def run_child(which, n_dof, kind):
-    cmd = [sys.executable, __file__, "--child", which, str(n_dof), "--kind", kind]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+def eigenvalues_of(doc):
+    import numpy as np
+
+    return np.array([complex(*m["eigenvalue"]) for m in doc["modes"]])
+
+
+def measure(kind, size, work: Path, continuation: bool, sweep: bool) -> dict:
+    import numpy as np
+
+    one = write_model(work, kind, size, 1.0)
+    half = write_model(work, kind, size, 0.5)
+    row = {"kind": kind, "size": size}
+    base = run_measured([sys.executable, __file__, "--child", "baseline", str(one)])
+    ved = run_measured(vedamp_cmd("modes", one, "--lowest", LOWEST, "--format", "json"))
+    doc = json.loads(ved["out"])
+    sv = eigenvalues_of(doc)
+    sb = np.array([complex(*z) for z in json.loads(base["out"].strip().splitlines()[-1])["eigenvalues"]])
+    row.update(n=len(doc["modes"][0]["shape"]), base=base["time"], base_mb=base["peak_mb"], ved=ved["time"],
+               ved_mb=ved["peak_mb"], diff=max(float(np.min(np.abs(sb - z)) / abs(z)) for z in sv),
+               residual=max(m["residual"] for m in doc["modes"]))
+    del doc, ved
+    h = run_measured(vedamp_cmd("modes", half, "--lowest", LOWEST, "--format", "json"))
+    row.update(half=h["time"], half_mb=h["peak_mb"])
+    if sweep:
+        out = work / f"sweep_{kind}_{size}.csv"
+        sw = run_measured(vedamp_cmd("sweep", one, "-T", SWEEP, "--lowest", LOWEST, "-q", "-o", out))
+        row.update(sweep=sw["time"], sweep_mb=sw["peak_mb"])
+        out.unlink(missing_ok=True)
+    if continuation:
+        c = run_measured(vedamp_cmd("modes", one, "--lowest", LOWEST, "--format", "json", "--method",
+                                    "continuation"))
+        row.update(cont=c["time"])
+    return row
+
+
+def fmt(row) -> str:
+    def f(key, spec, scale=1.0):
+        v = row.get(key)
+        return format(v * scale, spec) if v is not None else "-".rjust(len(format(0.0, spec)))
+
+    sweep_ratio = row["sweep"] / row["ved"] if "sweep" in row else None
+    return (f"{row['kind']:>11} {row['n']:>8} {row['base']:>9.2f} {row['ved']:>9.2f} {row['ved'] / row['base']:>6.2f} "
+            f"{row['half']:>9.2f} {row['half'] / row['ved']:>6.2f} {f('sweep', '9.2f')} "
+            f"{format(sweep_ratio, '6.2f') if sweep_ratio else '     -'} {row['ved_mb']:>8.0f} {row['base_mb']:>8.0f} "
+            f"{max(row['half_mb'], row.get('sweep_mb') or 0):>8.0f} {f('cont', '9.2f')} {row['diff']:>9.1e} "
+            f"{row['residual']:>9.1e}")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--kind", default="plane_frame", choices=["plane_frame", "shear_frame"])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 1000, 10000, 100000])
-    parser.add_argument("--child", nargs=2, metavar=("WHICH", "N"), help=argparse.SUPPRESS)
+    parser.add_argument("--kinds", nargs="+", default=["shear_frame", "plane_frame"],
+                        choices=["plane_frame", "shear_frame"])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000])
+    parser.add_argument("--continuation", action="store_true", help="also time --method continuation")
+    parser.add_argument("--no-sweep", action="store_true", help="leave out the 20-temperature sweeps")
+    parser.add_argument("--keep", default=None, help="directory for the model files (kept)")
+    parser.add_argument("--child", nargs=2, metavar=("WHICH", "FILE"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        which, n_dof = args.child[0], int(args.child[1])
-        n, eig, residual = (child_vedamp if which == "vedamp" else child_baseline)(n_dof, args.kind)
-        peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-        print(json.dumps({"n": n, "time": time.perf_counter() - T_START, "peak_mb": peak_mb,
-                          "eigenvalues": eig, "residual": residual}))
+        child_baseline(args.child[1])
         return
-    print(f"{args.kind}, {DAMPERS} dampers, the {LOWEST} lowest modes; whole processes")
-    print(f"{'DOF':>8} {'baseline [s]':>13} {'vedamp [s]':>11} {'ratio':>6} {'baseline [MB]':>14} "
-          f"{'vedamp [MB]':>12} {'max |Δs|/|s|':>13} {'max residual':>13}")
-    for size in args.sizes:
-        base = run_child("baseline", size, args.kind)
-        ved = run_child("vedamp", size, args.kind)
-        import numpy as np
-
-        sv = np.array([complex(*z) for z in ved["eigenvalues"]])
-        sb = np.array([complex(*z) for z in base["eigenvalues"]])
-        diff = max(float(np.min(np.abs(sb - z)) / abs(z)) for z in sv)
-        print(f"{ved['n']:>8} {base['time']:>13.2f} {ved['time']:>11.2f} {ved['time'] / base['time']:>6.2f} "
-              f"{base['peak_mb']:>14.0f} {ved['peak_mb']:>12.0f} {diff:>13.1e} {ved['residual']:>13.1e}")
-    print("ratio = vedamp / baseline; Δs: distance of each vedamp eigenvalue from the nearest baseline one")
+    work = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="vedamp-bench-large-"))
+    print(f"ten KsB dampers, the {LOWEST} lowest modes at {TEMPERATURE:g} °C; whole processes on model files; "
+          f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', '1')}")
+    print(f"{'kind':>11} {'DOF':>8} {'base [s]':>9} {'vedamp':>9} {'ratio':>6} {'a=0.5':>9} {'/a=1':>6} "
+          f"{'sweep 20':>9} {'/one':>6} {'MB ved':>8} {'MB base':>8} {'MB a.5/sw':>8} {'contin.':>9} "
+          f"{'max|ds|/s':>9} {'residual':>9}", flush=True)
+    try:
+        for kind in args.kinds:
+            for size in args.sizes:
+                print(fmt(measure(kind, size, work / f"{kind}_{size}", args.continuation, not args.no_sweep)),
+                      flush=True)
+    finally:
+        if not args.keep:
+            shutil.rmtree(work, ignore_errors=True)
+    print("ratio = vedamp / baseline (α = 1); /a=1: α = 0.5 over α = 1; /one: 20-temperature sweep over one "
+          "temperature; MB: peak resident memory of each process; |ds|/s: vedamp's eigenvalues against the "
+          "baseline's nearest")
 
 
 if __name__ == "__main__":

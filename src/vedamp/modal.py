@@ -397,7 +397,8 @@ def continuation_modes(model, temperatures, options: ContinuationOptions | None 
     return modal_results(model, temps, branches, omega0)
 
 
-def modal_results(model, temperatures, branches, omega0, sums_of_drifts=None) -> list[ModalResult]:
+def modal_results(model, temperatures, branches, omega0, sums_of_drifts=None,
+                  residuals=None) -> list[ModalResult]:
     """ModalResults from the ends of the branches of every mode at every temperature.
 
     Computes the residuals of every eigenpair (both roots of an overdamped
@@ -415,6 +416,9 @@ def modal_results(model, temperatures, branches, omega0, sums_of_drifts=None) ->
     sums_of_drifts : callable, optional
         ``sums_of_drifts(omega1) -> S_m`` per temperature (a solver's own way
         to them); :func:`vedamp.response.sum_of_drifts_at` by default.
+    residuals : list of (float or None), optional
+        One per branch, already computed by :func:`~vedamp.assembly.reduced_residuals`'s formula
+        (the larger of an overdamped pair's two); computed here by default.
     """
     temps, op_temps = problem_temperatures(temperatures)
     n_dof, n = model.n, len(omega0)
@@ -427,8 +431,8 @@ def modal_results(model, temperatures, branches, omega0, sums_of_drifts=None) ->
             vectors.append(vec[:n_dof])
             owner.append(b)
             point_temps.append(temps[b // n])
-    residual = [None] * len(branches)
-    if points:
+    residual = [None] * len(branches) if residuals is None else list(residuals)
+    if points and residuals is None:
         T_arg = None if op_temps is None else np.array(point_temps, dtype=float)
         for b, r in zip(owner, reduced_residuals(model, np.array(points), np.array(vectors), T_arg)):
             residual[b] = max(residual[b] or 0.0, float(r))

@@ -260,7 +260,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
     (k_stiff,) = split.terms_of(Role.STIFFNESS)
     cap = _max_dimension(opt, n)
 
-    branches, previous = [], None
+    branches, residuals, previous = [], [], None
     for p in range(len(temps)):
         where = "" if temps[p] is None else f" at {temps[p]:g} °C"
         # the local basis: the undamped modes, the static responses and the previous temperature's modes
@@ -312,6 +312,10 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         X = X * d_full[None, :]
         cut_vectors = {b: v * d_full for b, v in cut_vectors.items()}
         branches.extend(_lifted(brs, pairs, X, cut_vectors))
+        worst = [None] * count  # the certificate of each mode (the larger of an overdamped pair's two)
+        for (_, _, b), r in zip(pairs, rel):
+            worst[b] = max(worst[b] or 0.0, float(r))
+        residuals.extend(worst)
         coords = np.array([q[:Y.shape[1]] for _, q, _ in pairs]) @ Y.T if pairs else np.zeros((0, sub.dimension))
         previous = np.hstack([coords.real.T, coords.imag.T])
         if sub.dimension > cap and p + 1 < len(temps):
@@ -319,7 +323,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
     def sums(omega1):
         return np.array([_sum_of_drifts(model, sub, split, d, solve, w, p, op_temps) for p, w in enumerate(omega1)])
 
-    return modal_results(model, temps, branches, omega0, sums if model.sparse else None)
+    return modal_results(model, temps, branches, omega0, sums if model.sparse else None, residuals)
 
 
 def _sum_of_drifts(model, sub, split, d, solve, omega, p, op_temps):
@@ -364,10 +368,11 @@ def _sum_of_drifts(model, sub, split, d, solve, omega, p, op_temps):
             out += fk * (A @ v)
         return out
 
-    def precondition(v):
-        y = sla.lu_solve(lu, np.concatenate([V.T @ v[:n], v[n:]]))
+    def precondition(v):  # real products with V: no complex copy of it
+        vs = v[:n]
+        y = sla.lu_solve(lu, np.concatenate([V.T @ vs.real + 1j * (V.T @ vs.imag), v[n:]]))
         out = np.empty(N, dtype=complex)
-        out[:n] = V @ y[:k] + solve(v[:n] / d) / d
+        out[:n] = V @ y[:k].real + 1j * (V @ y[:k].imag) + solve(vs / d) / d
         out[n:] = y[k:]
         return out
 

@@ -38,13 +38,22 @@ __all__ = ["Subspace", "orthonormal_extension"]
 #: A new direction whose share outside the basis is below this (relative to its length) adds nothing.
 DROP = 1e-10
 
+#: The shortest share a Gram matrix resolves (its eigenvalues hold lengths squared, to about 1e-16).
+GRAM_DROP = 1e-8
+
 
 def orthonormal_extension(V: np.ndarray, Z: np.ndarray, drop: float = DROP) -> np.ndarray:
     """Orthonormal columns spanning the part of ``span(Z)`` outside ``span(V)``.
 
-    Block classical Gram–Schmidt, twice against ``V``, then a column-pivoted
-    QR of the block, which drops directions whose share outside ``V`` (and
-    outside the block's earlier columns) is below ``drop`` times their length.
+    Block classical Gram–Schmidt, twice against ``V``, then SVQB
+    (Stathopoulos & Wu, SIAM J. Sci. Comput. 23, 2002): the eigenvectors of
+    the block's small Gram matrix give its principal directions, and those of
+    length below ``drop`` (the columns normalised first, so relative to their
+    own length) are dropped; the rest, scaled to unit length, are
+    orthogonalised once more the same way.  Only products with the tall
+    matrices, no QR of them (a Householder QR of a million rows by 15 takes
+    seconds, its Gram matrix milliseconds).  A Gram matrix resolves lengths
+    down to about 1e-8, so ``drop`` is at least :data:`GRAM_DROP`.
 
     Parameters
     ----------
@@ -52,28 +61,26 @@ def orthonormal_extension(V: np.ndarray, Z: np.ndarray, drop: float = DROP) -> n
         Orthonormal (may have no columns).
     Z : ndarray, shape (n, b)
         Real.
+    drop : float
 
     Returns
     -------
     ndarray, shape (n, b') with b' <= b
     """
-    import scipy.linalg as sla
-
+    drop = max(drop, GRAM_DROP)
     Z = np.array(Z, dtype=float)
     norms = np.linalg.norm(Z, axis=0)
     Z = Z[:, norms > 0] / norms[norms > 0]
-    if Z.shape[1] == 0:
-        return np.zeros((V.shape[0], 0))
-    for _ in range(2):
-        if V.shape[1]:
-            Z -= V @ (V.T @ Z)
-    Q, R, _ = sla.qr(Z, mode="economic", pivoting=True)
-    keep = np.abs(np.diag(R)) > drop
-    Q = Q[:, keep]
-    if V.shape[1] and Q.shape[1]:  # the QR's rounding brings back a little of V
-        Q -= V @ (V.T @ Q)
-        Q, _ = np.linalg.qr(Q)
-    return Q
+    for sweep in range(2):
+        if Z.shape[1] == 0:
+            return np.zeros((V.shape[0], 0))
+        for _ in range(2):
+            if V.shape[1]:
+                Z -= V @ (V.T @ Z)
+        lam, U = np.linalg.eigh(Z.T @ Z)
+        keep = lam > (drop if sweep == 0 else 0.5) ** 2
+        Z = Z @ (U[:, keep] / np.sqrt(lam[keep]))
+    return Z
 
 
 def _blocks(A, n):
