@@ -6,7 +6,7 @@ DOFs, M and K written to ``.npz`` files), each with ten KsB dampers (the paper's
 c0 = 40 kN·s^α/m, b1 = 3000 kg, Deltane 350) in the lowest storeys, at 20 °C.  Every run is a
 separate process on the model file, timed and measured (peak resident memory, ``wait4``) by this one:
 
-- vedamp: ``vedamp modes FILE --lowest 10 --format json`` — the command a user runs, default method
+- vedamp: ``vedamp modes FILE --lowest 10`` — the command a user runs (its table), default method
   (``projection`` for sparse models), α = 1; the same at α = 0.5; optionally ``--method continuation``;
 - baseline (α = 1 only): what a user writes in ten lines — the model file read by ``vedamp.load_model``,
   the dampers' internal DOFs written out (KsB = Kelvin in series with an inerter: mass ``b1``,
@@ -18,8 +18,8 @@ separate process on the model file, timed and measured (peak resident memory, ``
 
 Columns: baseline and vedamp time, ratio vedamp / baseline, the α = 0.5 time and its ratio to α = 1,
 the 20-temperature sweep time and its ratio to one temperature, peak memory of the vedamp and baseline
-processes, the largest distance of a vedamp eigenvalue from the baseline's (relative) and the largest
-residual vedamp certified.
+processes, the largest distance of a vedamp eigenvalue (six digits, as the table prints them) from the
+baseline's nearest (relative) and the largest residual vedamp certified.
 
 Run:  python benchmarks/bench_large.py [--kinds shear_frame plane_frame] [--sizes 1000 10000 100000 1000000]
       [--continuation] [--no-sweep]
@@ -136,16 +136,26 @@ def child_baseline(path: str) -> None:
     I = sp.identity(N, format="csr")
     A = sp.bmat([[Z, I], [-Kh, -Ch]], format="csc")
     B = sp.bmat([[I, Z], [Z, Mh]], format="csc")
+    # the ten lowest of the upper half plane (on small frames some are the dampers' own modes: see max|ds|/s)
     w = spla.eigs(A, k=2 * LOWEST + 2, M=B, sigma=0.0, which="LM", return_eigenvectors=False)
     w = w[w.imag > 0]
-    w = w[np.argsort(np.abs(w))][:LOWEST]
-    print(json.dumps({"eigenvalues": [[z.real, z.imag] for z in w]}))
+    print(json.dumps({"n": n, "eigenvalues": [[z.real, z.imag] for z in w]}))
 
 
-def eigenvalues_of(doc):
+def parse_table(text):
+    """Eigenvalues and residuals from the table ``vedamp modes`` prints (six digits: what a user sees)."""
     import numpy as np
 
-    return np.array([complex(*m["eigenvalue"]) for m in doc["modes"]])
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.lstrip().startswith("mode")) + 1
+    s, res = [], []
+    for line in lines[start:]:
+        parts = line.split()
+        if not parts or not parts[0].isdigit():
+            break
+        s.append(complex(float(parts[1]), float(parts[2])))
+        res.append(float(parts[6]) if parts[6] != "-" else 0.0)
+    return np.array(s), max(res)
 
 
 def measure(kind, size, work: Path, continuation: bool, sweep: bool) -> dict:
@@ -155,15 +165,13 @@ def measure(kind, size, work: Path, continuation: bool, sweep: bool) -> dict:
     half = write_model(work, kind, size, 0.5)
     row = {"kind": kind, "size": size}
     base = run_measured([sys.executable, __file__, "--child", "baseline", str(one)])
-    ved = run_measured(vedamp_cmd("modes", one, "--lowest", LOWEST, "--format", "json"))
-    doc = json.loads(ved["out"])
-    sv = eigenvalues_of(doc)
+    ved = run_measured(vedamp_cmd("modes", one, "--lowest", LOWEST, "-q"))
+    sv, residual = parse_table(ved["out"])
     sb = np.array([complex(*z) for z in json.loads(base["out"].strip().splitlines()[-1])["eigenvalues"]])
-    row.update(n=len(doc["modes"][0]["shape"]), base=base["time"], base_mb=base["peak_mb"], ved=ved["time"],
-               ved_mb=ved["peak_mb"], diff=max(float(np.min(np.abs(sb - z)) / abs(z)) for z in sv),
-               residual=max(m["residual"] for m in doc["modes"]))
-    del doc, ved
-    h = run_measured(vedamp_cmd("modes", half, "--lowest", LOWEST, "--format", "json"))
+    row.update(n=json.loads(base["out"].strip().splitlines()[-1])["n"], base=base["time"], base_mb=base["peak_mb"],
+               ved=ved["time"], ved_mb=ved["peak_mb"], diff=max(float(np.min(np.abs(sb - z)) / abs(z)) for z in sv),
+               residual=residual)
+    h = run_measured(vedamp_cmd("modes", half, "--lowest", LOWEST, "-q"))
     row.update(half=h["time"], half_mb=h["peak_mb"])
     if sweep:
         out = work / f"sweep_{kind}_{size}.csv"
@@ -171,8 +179,7 @@ def measure(kind, size, work: Path, continuation: bool, sweep: bool) -> dict:
         row.update(sweep=sw["time"], sweep_mb=sw["peak_mb"])
         out.unlink(missing_ok=True)
     if continuation:
-        c = run_measured(vedamp_cmd("modes", one, "--lowest", LOWEST, "--format", "json", "--method",
-                                    "continuation"))
+        c = run_measured(vedamp_cmd("modes", one, "--lowest", LOWEST, "-q", "--method", "continuation"))
         row.update(cont=c["time"])
     return row
 

@@ -276,7 +276,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
             pairs = _pairs(brs)
             X = sub.lift(np.array([q for _, q, _ in pairs]), Y) if pairs else np.zeros((0, split.size))
             s = np.array([z for z, _, _ in pairs], dtype=complex)
-            rel = red_scaled.relative_residual(s, X[:, :n], np.full(len(s), p)) if len(s) else np.zeros(0)
+            R, rel = _residuals(red_scaled, s, X[:, :n], p)
             failed = [b for b, br in enumerate(brs) if br.status == FAILED]
             open_ = rel > opt.tol
             result = (brs, pairs, X, rel)
@@ -288,8 +288,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
             last = dict(zip(keys, rel))
             if not failed and not (open_ & (progress | (rel > opt.accept))).any():
                 break
-            R = _residual_vectors(red_scaled, s[open_], X[open_, :n], p)
-            Z = solve(R.T / d[:, None]) / d[:, None]  # (S K S)⁻¹ r
+            Z = solve(R[open_].T / d[:, None]) / d[:, None]  # (S K S)⁻¹ r
             Z = np.hstack([Z.real, Z.imag])
             added = sub.extend(Z)
             # the local basis takes the new directions, whether new to the space or only to this temperature's basis
@@ -453,18 +452,29 @@ def _pair_keys(pairs):
     return keys
 
 
+def _residuals(red, s, Xs, p):
+    """``D(s) x`` (shape (B, n)) and the relative residuals of
+    :meth:`~vedamp.nep.split.SplitOperator.relative_residual`, ``‖D(s) x‖ / (Σ_k |f_k(s)| ‖A_k‖_F ‖x‖)``,
+    from one sparse-times-block product per term."""
+    R = _residual_vectors(red, s, Xs, p)
+    if not len(s):
+        return R, np.zeros(0)
+    f, _ = red.coefficients(s, np.full(len(s), p))
+    return R, np.linalg.norm(R, axis=1) / ((np.abs(f) @ red.norms) * np.linalg.norm(Xs, axis=1))
+
+
 def _residual_vectors(red, s, Xs, p):
     """``D(s) x`` of the reduced operator for pairs ``(s, x)``, shape (B, n)."""
     if not len(s):
         return np.zeros((0, red.size), dtype=complex)
     f, _ = red.coefficients(s, np.full(len(s), p))
-    R = np.zeros((len(s), red.size), dtype=complex)
-    XT = np.ascontiguousarray(Xs.T)
+    RT = np.zeros((red.size, len(s)), dtype=complex)  # (n, B): the products' own layout
+    XTr, XTi = np.ascontiguousarray(Xs.real.T), np.ascontiguousarray(Xs.imag.T)
     for k, term in enumerate(red.terms):
         A = term.matrix
-        AX = (A @ XT.real) + 1j * (A @ XT.imag)
-        R += (AX * f[:, k][None, :]).T
-    return R
+        RT += (A @ XTr) * f[:, k][None, :]
+        RT += (A @ XTi) * (1j * f[:, k])[None, :]
+    return np.ascontiguousarray(RT.T)
 
 
 def _lifted(brs, pairs, X, cut_vectors):
