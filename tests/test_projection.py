@@ -159,6 +159,18 @@ def test_search_space_grows_from_preconditioned_residuals():
     assert "mode" in str(exc.value)
 
 
+def test_the_default_falls_back_on_the_continuation(monkeypatch):
+    """A sparse model whose projection fails is solved by the continuation (a named projection reports it)."""
+    import vedamp.projected_modes as pm
+
+    model = shear_frame_model(200, 5, stiffness=2.6e8)
+    monkeypatch.setattr(pm, "MATCH", -1.0)  # every projected undamped mode "lost"
+    with pytest.raises(ConvergenceError):
+        vedamp.modes(model, lowest=3, method="projection")
+    ref = vedamp.modes(model, lowest=3, method="continuation")
+    np.testing.assert_array_equal(vedamp.modes(model, lowest=3).eigenvalues, ref.eigenvalues)
+
+
 def test_options_are_checked():
     with pytest.raises(TypeError):
         projection_modes(paper_model("KsB"), [20.0], options="fast")

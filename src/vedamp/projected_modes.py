@@ -68,9 +68,11 @@ class ProjectionOptions:
         Undamped modes beyond the ``K`` wanted in the starting space (default
         ``max(5, K // 2)``).
     max_dimension : int or None
-        The space is compressed to the last temperature's own basis when it
-        grows beyond this many columns (default: what 1 GB of ``n``-vectors
-        holds, at least 100).
+        Between temperatures the space is compressed to the starting vectors
+        and the last temperature's own basis when it has grown beyond this
+        many columns (default: the starting vectors plus ``10 K``, at most
+        what 1 GB of ``n``-vectors holds).  Orthogonalising against a larger
+        space costs more than it saves.
     continuation : ContinuationOptions, optional
         For the projected problems.
     """
@@ -192,10 +194,11 @@ def _static_vectors(model, split, solve, phi):
     return solve(np.hstack(cols))
 
 
-def _max_dimension(opt, n):
+def _max_dimension(opt, n, base, count):
+    """Columns the space may grow to before it is compressed (:attr:`ProjectionOptions.max_dimension`)."""
     if opt.max_dimension is not None:
         return int(opt.max_dimension)
-    return max(100, int(2**30 // (8 * max(n, 1))))
+    return max(base + 2 * count, min(base + 10 * count, int(2**30 // (8 * max(n, 1)))))
 
 
 # -- the solver ----------------------------------------------------------------------------------------------
@@ -258,7 +261,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
     red_scaled = reduced_operator(model, op_temps).scaled(d)
     (k_mass,) = split.terms_of(Role.MASS)
     (k_stiff,) = split.terms_of(Role.STIFFNESS)
-    cap = _max_dimension(opt, n)
+    cap = _max_dimension(opt, n, base, count)
 
     branches, residuals, previous = [], [], None
     for p in range(len(temps)):
@@ -318,7 +321,9 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         coords = np.array([q[:Y.shape[1]] for _, q, _ in pairs]) @ Y.T if pairs else np.zeros((0, sub.dimension))
         previous = np.hstack([coords.real.T, coords.imag.T])
         if sub.dimension > cap and p + 1 < len(temps):
-            sub, base, previous = _compressed(sub, Y, base, previous, split, n)
+            # the local basis starts with the base columns, and the modes just found lie in it
+            sub.compress(Y)
+            previous = Y.T @ previous
     def sums(omega1):
         return np.array([_sum_of_drifts(model, sub, split, d, solve, w, p, op_temps) for p, w in enumerate(omega1)])
 
@@ -387,17 +392,6 @@ def _sum_of_drifts(model, sub, split, d, solve, omega, p, op_temps):
         return fallback()
     H = (d * x[:n])[None, :]
     return float(model.structure.drifts_of(H).sum(axis=1)[0])
-
-
-def _compressed(sub, Y, base, previous, split, n):
-    """A new space of the base columns and the last local basis (when the space grew beyond its cap)."""
-    keep = sub.V[:, :base]
-    rest = sub.V @ Y
-    new = Subspace(split, n)
-    new.extend(keep, drop=1e-12)
-    new.extend(rest)
-    coords = new.V.T @ (sub.V @ previous)
-    return new, base, coords
 
 
 def _projected_undamped(proj, k_mass, k_stiff, l, count, omega0, where):

@@ -170,9 +170,36 @@ def _lookup(problem: str, name, model) -> Method:
 
 
 def mode_method(name, model):
-    """The modes method ``name`` (the default if None), checked against ``model``; its function is ``.solve``."""
+    """The modes method ``name`` (the default if None), checked against ``model``; its function is ``.solve``.
+
+    The default projection of a sparse model falls back on the continuation
+    of the full problem when one of its modes does not converge (a named
+    ``method="projection"`` reports the failure instead).
+    """
     method = _lookup("modes", name, model)
+    if name is None and method.name == "projection":
+        return _Bound(_with_fallback(method.function(), MODE_METHODS["continuation"].function()))
     return _Bound(method.function())
+
+
+def _with_fallback(first: Callable, second: Callable) -> Callable:
+    def solve(model, temperatures, options, lowest):
+        from .errors import ConvergenceError
+
+        try:
+            return first(model, temperatures, options, lowest)
+        except ConvergenceError:
+            return second(model, temperatures, _continuation_options(options), lowest)
+
+    return solve
+
+
+def _continuation_options(options):
+    """The continuation's part of a projection's options (which hold them)."""
+    inner = getattr(options, "continuation", options)
+    from .nep.continuation import ContinuationOptions
+
+    return inner if isinstance(inner, ContinuationOptions) else None
 
 
 def spectrum_method(name, model):

@@ -168,6 +168,14 @@ class Subspace:
         self.V = np.hstack([V_old, U])
         return b
 
+    def compress(self, Y) -> None:
+        """Keep only ``span(V Y)`` (``Y`` orthonormal, shape (k, l)): the basis becomes ``V Y``, its projections
+        ``Yᵀ (·) Y`` — no product with the terms' matrices."""
+        self.V = self.V @ Y
+        self.ss = [Y.T @ ss @ Y for ss in self.ss]
+        self.si = [Y.T @ si for si in self.si]
+        self.is_ = [is_ @ Y for is_ in self.is_]
+
     def term_matrices(self, Y=None) -> list:
         """Projected term matrices ``W_Yᵀ A_k W_Y``, shape (l + m, l + m), with ``W_Y = W diag(Y, I)``.
 
