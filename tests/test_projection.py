@@ -28,7 +28,8 @@ from vedamp.generators import plane_frame_model, shear_frame_model
 from vedamp.modal import modes_at
 from vedamp.modelfile import load_model, write_example
 from vedamp.projected_modes import ProjectionOptions, clear_cache, projection_modes
-from vedamp.rheology import FZ, K, KsB, MODELS, V, VsB
+from vedamp.rheology import FM, FZ, K, KpB, KsB, MODELS, V, VsB
+from vedamp.structure import shear_frame
 from vedamp.solvers import default_mode_method
 from vedamp.temperature import WLF, Material
 
@@ -70,6 +71,31 @@ def test_paper_frame_every_damper(name, alpha):
     proj, _ = assert_same(paper_model(name, alpha=alpha), [-60.0, -20.0, 3.0, 20.0, 40.0])
     if alpha == 1.0 and name in ("V", "K"):
         assert any(m.overdamped for r in proj for m in r.modes)
+
+
+def test_the_inerter_mass_grid_of_the_paper():
+    """KsB and VsB for b1 from 1000 to 10000 kg at α = 1 and 3/4, among them b1 = 9538 kg at 3 °C, whose
+    mode 5 passes close by a real root and stays complex."""
+    for name in ("KsB", "VsB"):
+        for alpha in (1.0, 0.75):
+            for b1 in (1000.0, 4000.0, 1000.0 + 9000.0 * 38 / 39, 10000.0):
+                assert_same(paper_model(name, b1=b1, alpha=alpha), [-45.0, 3.0, 60.0])
+
+
+@pytest.mark.parametrize("network", [KpB(4e5, 4e4, 3000.0, 0.5), K(2e5, 3e4, 1.0), FZ(1e5, 2e6, 0.6, 2e-2),
+                                     FZ(1e5, 2e6, 1.0, 1e-3), FM(3e5, 2e4, 0.7)],
+                         ids=["KpB", "K", "FZ-0.6", "FZ-1", "FM"])
+def test_layers_with_rayleigh_damping(network):
+    """Sparse layers (poles off the principal sheet, a real pole far away) on an irregular frame with inherent
+    Rayleigh damping (the search space holds K⁻¹AΦ of the layer and of C)."""
+    n = 8
+    dense = shear_frame([5000.0 * (1 + 0.1 * i) for i in range(n)], [2.6e6 * (1 - 0.05 * i) for i in range(n)],
+                        [0.05, 2e-3])
+    st = Structure(sp.csr_array(dense.mass), sp.csr_array(dense.stiffness), sp.csr_array(dense.damping))
+    E = DamperGroup(network, [(0, 1), (2, 3), (3, 4)]).location(n)
+    model = Model(st, (), layers=(Layer(network, sp.csr_array(E @ E.T), DELTANE),))
+    assert model.sparse and default_mode_method(model) == "projection"
+    assert_same(model, [0.0, 30.0], 5)
 
 
 @pytest.mark.parametrize("network", [V(0.3, 1.0), V(0.3, 0.5), V(30.0, 1.0)], ids=["V", "V-half", "V-overdamped"])
@@ -174,3 +200,26 @@ def test_the_default_falls_back_on_the_continuation(monkeypatch):
 def test_options_are_checked():
     with pytest.raises(TypeError):
         projection_modes(paper_model("KsB"), [20.0], options="fast")
+
+
+@pytest.mark.slow
+def test_a_million_storey_file_runs_modes_lowest_10(tmp_path):
+    """Issue 14: a 10⁶-storey shear-frame model file, `vedamp modes FILE --lowest 10` (about 35 s, 1.8 GB),
+    against the closed form of the undamped frame (ten dampers barely touch it)."""
+    import subprocess
+    import sys
+
+    n = 1_000_000
+    text = vedamp.example_text().replace("masses = [5000.0, 5000.0, 5000.0, 5000.0, 5000.0]",
+                                         f"masses = [{', '.join(['5000.0'] * n)}]")
+    text = text.replace("stiffnesses = [2.6e6, 2.6e6, 2.6e6, 2.6e6, 2.6e6]", f"stiffnesses = [{', '.join(['2.6e9'] * n)}]")
+    path = tmp_path / "tall.toml"
+    path.write_text(text)
+    out = subprocess.run([sys.executable, "-m", "vedamp.cli", "modes", str(path), "--lowest", "10", "-q"],
+                         capture_output=True, text=True, check=True).stdout
+    rows = [line.split() for line in out.splitlines() if line.split() and line.split()[0].isdigit()]
+    assert [int(r[0]) for r in rows] == list(range(1, 11))
+    j = np.arange(1, 11)
+    closed = 2.0 * np.sqrt(2.6e9 / 5000.0) * np.sin((2 * j - 1) * np.pi / (2 * (2 * n + 1)))
+    np.testing.assert_allclose([float(r[3]) for r in rows], closed, rtol=1e-5)  # six digits printed
+    assert all(float(r[6]) < 1e-12 for r in rows)

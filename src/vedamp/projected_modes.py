@@ -42,6 +42,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from . import limits
 from .errors import ConvergenceError
 from .nep.continuation import BRANCH_CUT, CONVERGED, FAILED, OVERDAMPED, ContinuationOptions, continuation
 from .nep.projection import Subspace, orthonormal_extension
@@ -237,27 +238,41 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
     cache = _cached(model)
     solve = cache.factor
     extra = max(5, count // 2) if opt.extra_modes is None else int(opt.extra_modes)
-    n_start = min(n, count + extra) if model.structure.sparse else n
-    if model.structure.sparse and n_start >= n - 1:
-        n_start = count
-    if model.structure.sparse and n_start in cache.undamped:  # a sweep of parameters: the same structure again
-        omega_all, phi_all = cache.undamped[n_start]
-    else:
-        omega_all, phi_all = model.undamped_modes(n_start, stiffness_solve=solve if model.structure.sparse else None)
-        if model.structure.sparse:
-            cache.undamped = {n_start: (omega_all, phi_all)}
-    omega0 = omega_all[:count]
+    # a space of every structural DOF (small models): the identity basis in the model's own coordinates, so
+    # that the projected problem is the full one, number for number, and so is its continuation
+    whole = count + extra >= n and n <= limits.DENSE_TERM_LIMIT
     mop = model.operator(op_temps)
-    # everything in the equilibrated coordinates y = S⁻¹x, S = diag(K)^-½ (the certificate's): finite-element
-    # DOFs differ in units by up to ten decades, and Vᵀ A V would otherwise carry the rounding of the stiffest
     d = residual_scaling(model)
+    if whole:
+        omega0, phi = model.undamped_modes(None if lowest is None else count)
+        d_space = np.ones(n)
+        basis, statics = np.eye(n), np.zeros((n, 0))
+        starts = (omega0, phi)
+    else:
+        n_start = min(n - 2, count + extra)
+        if model.structure.sparse and n_start in cache.undamped:  # a sweep of parameters: the same structure
+            omega_all, phi_all = cache.undamped[n_start]
+        else:
+            omega_all, phi_all = model.undamped_modes(n_start, stiffness_solve=solve if model.structure.sparse
+                                                      else None)
+            if model.structure.sparse:
+                cache.undamped = {n_start: (omega_all, phi_all)}
+        omega0 = omega_all[:count]
+        # the space in the equilibrated coordinates y = S⁻¹x, S = diag(K)^-½ (the certificate's): the DOFs of
+        # a finite-element model differ in units by up to ten decades, and Vᵀ A V would otherwise carry the
+        # rounding of the stiffest
+        d_space = d
+        basis = phi_all / d[:, None]
+        statics = _static_vectors(model, mop.split, solve, phi_all[:, :count]) / d[:, None]
+        starts = None
     d_full = np.ones(mop.split.size)
-    d_full[:n] = d
-    split = mop.split.scaled(d_full)
+    d_full[:n] = d_space
+    split = mop.split.scaled(d_full) if not whole else mop.split
     sub = Subspace(split, n)
-    sub.extend(phi_all / d[:, None], drop=1e-12)
-    sub.extend(_static_vectors(model, mop.split, solve, phi_all[:, :count]) / d[:, None])
+    sub.extend(basis, drop=1e-12)
+    sub.extend(statics)
     base = sub.dimension
+    to_certificate = d_space / d  # space coordinates -> the certificate's (x / d)
     red_scaled = reduced_operator(model, op_temps).scaled(d)
     (k_mass,) = split.terms_of(Role.MASS)
     (k_stiff,) = split.terms_of(Role.STIFFNESS)
@@ -274,12 +289,17 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         for _ in range(opt.max_iterations):
             proj = sub.operator(Y)
             l = Y.shape[1]
-            starts_s, starts_q = _projected_undamped(proj, k_mass, k_stiff, l, count, omega0, where)
+            if starts is not None and Y.shape[1] == n:  # the identity basis: the structure's own starts
+                starts_s = 1j * starts[0]
+                starts_q = np.zeros((count, proj.size), dtype=complex)
+                starts_q[:, :n] = (Y.T @ starts[1]).T
+            else:
+                starts_s, starts_q = _projected_undamped(proj, k_mass, k_stiff, l, count, omega0, where)
             brs = continuation(proj, starts_s, starts_q, np.full(count, p), opt.continuation)
             pairs = _pairs(brs)
             X = sub.lift(np.array([q for _, q, _ in pairs]), Y) if pairs else np.zeros((0, split.size))
             s = np.array([z for z, _, _ in pairs], dtype=complex)
-            R, rel = _residuals(red_scaled, s, X[:, :n], p)
+            R, rel = _residuals(red_scaled, s, X[:, :n] * to_certificate[None, :], p)
             failed = [b for b, br in enumerate(brs) if br.status == FAILED]
             open_ = rel > opt.tol
             result = (brs, pairs, X, rel)
@@ -291,7 +311,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
             last = dict(zip(keys, rel))
             if not failed and not (open_ & (progress | (rel > opt.accept))).any():
                 break
-            Z = solve(R[open_].T / d[:, None]) / d[:, None]  # (S K S)⁻¹ r
+            Z = solve(R[open_].T / d[:, None]) / d_space[:, None]  # K⁻¹ D(s) x, in the space's coordinates
             Z = np.hstack([Z.real, Z.imag])
             added = sub.extend(Z)
             # the local basis takes the new directions, whether new to the space or only to this temperature's basis
@@ -325,7 +345,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
             sub.compress(Y)
             previous = Y.T @ previous
     def sums(omega1):
-        return np.array([_sum_of_drifts(model, sub, split, d, solve, w, p, op_temps) for p, w in enumerate(omega1)])
+        return np.array([_sum_of_drifts(model, sub, split, d_space, solve, w, p, op_temps) for p, w in enumerate(omega1)])
 
     return modal_results(model, temps, branches, omega0, sums if model.sparse else None, residuals)
 
