@@ -38,6 +38,8 @@ Dense models take the same path with a dense Cholesky factor of ``K``.
 from __future__ import annotations
 
 import hashlib
+import os
+import sys
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -144,6 +146,9 @@ class _Cached:
     undamped: dict = field(default_factory=dict)  # count -> (omega, phi) of a sparse structure
 
 
+#: Print each iteration's state to standard error (environment variable VEDAMP_TRACE_PROJECTION=1).
+TRACE = os.environ.get("VEDAMP_TRACE_PROJECTION") == "1"
+
 #: The projected undamped frequencies must match the structure's to this (relative).
 MATCH = 1e-4
 
@@ -180,8 +185,9 @@ def _cached(model) -> _Cached:
 # -- the search space ------------------------------------------------------------------------------------------
 
 
-def _static_vectors(model, split, solve, phi):
-    """``K⁻¹ E_g`` of the damper groups and ``K⁻¹ A Φ`` of the layers and inherent damping, columns (n, ·)."""
+def _static_loads(model, split, phi):
+    """``E_g`` of the damper groups and ``A Φ`` of the layers and inherent damping, columns (n, ·): the loads whose
+    static responses ``K⁻¹(·)`` start the search space."""
     from .assembly import Role
 
     n = model.n
@@ -192,7 +198,7 @@ def _static_vectors(model, split, solve, phi):
             cols.append(np.asarray(A[:n, :n] @ phi).real)
     if not cols:
         return np.zeros((n, 0))
-    return solve(np.hstack(cols))
+    return np.hstack(cols)
 
 
 def _max_dimension(opt, n, base, count):
@@ -263,19 +269,27 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         # rounding of the stiffest
         d_space = d
         basis = phi_all / d[:, None]
-        statics = _static_vectors(model, mop.split, solve, phi_all[:, :count]) / d[:, None]
+        loads = _static_loads(model, mop.split, phi_all[:, :count])
+        statics = solve(loads) / d[:, None]
+        # their images under the equilibrated stiffness S K S, exactly: S (ω² M φ) and S (load)
+        basis_images = d[:, None] * (model.structure.mass @ phi_all) * omega_all[None, :] ** 2
+        static_images = d[:, None] * loads
         starts = None
     d_full = np.ones(mop.split.size)
     d_full[:n] = d_space
     split = mop.split.scaled(d_full) if not whole else mop.split
-    sub = Subspace(split, n)
-    sub.extend(basis, drop=1e-12)
-    sub.extend(statics)
+    (k_mass,) = split.terms_of(Role.MASS)
+    (k_stiff,) = split.terms_of(Role.STIFFNESS)
+    sub = Subspace(split, n, exact_term=None if whole else k_stiff)
+    if whole:
+        sub.extend(basis, drop=1e-12)
+    else:
+        sub.extend(basis, drop=1e-12, images=basis_images)
+        sub.extend(statics, images=static_images)
     base = sub.dimension
     to_certificate = d_space / d  # space coordinates -> the certificate's (x / d)
     red_scaled = reduced_operator(model, op_temps).scaled(d)
-    (k_mass,) = split.terms_of(Role.MASS)
-    (k_stiff,) = split.terms_of(Role.STIFFNESS)
+    (k_red_stiff,) = red_scaled.terms_of(Role.STIFFNESS)
     cap = _max_dimension(opt, n, base, count)
 
     branches, residuals, previous = [], [], None
@@ -297,12 +311,17 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
                 starts_s, starts_q = _projected_undamped(proj, k_mass, k_stiff, l, count, omega0, where)
             brs = continuation(proj, starts_s, starts_q, np.full(count, p), opt.continuation)
             pairs = _pairs(brs)
-            X = sub.lift(np.array([q for _, q, _ in pairs]), Y) if pairs else np.zeros((0, split.size))
+            coords = np.array([q for _, q, _ in pairs]) if pairs else np.zeros((0, proj.size))
+            X = sub.lift(coords, Y)
             s = np.array([z for z, _, _ in pairs], dtype=complex)
-            R, rel = _residuals(red_scaled, s, X[:, :n] * to_certificate[None, :], p)
+            KX = None if whole else sub.lift_images(coords, Y) * to_certificate[None, :]
+            R, rel = _residuals(red_scaled, s, X[:, :n] * to_certificate[None, :], p, (k_red_stiff, KX))
             failed = [b for b, br in enumerate(brs) if br.status == FAILED]
             open_ = rel > opt.tol
             result = (brs, pairs, X, rel)
+            if TRACE:
+                print(f"projection: T[{p}] dim {sub.dimension} local {Y.shape[1]} residuals {np.max(rel):.2e} "
+                      f"open {int(open_.sum())} failed {len(failed)}", file=sys.stderr)
             if not open_.any() and not failed:
                 break
             # a pair whose residual no longer falls is at the rounding level of the full problem: stop there
@@ -466,25 +485,31 @@ def _pair_keys(pairs):
     return keys
 
 
-def _residuals(red, s, Xs, p):
+def _residuals(red, s, Xs, p, exact=(None, None)):
     """``D(s) x`` (shape (B, n)) and the relative residuals of
     :meth:`~vedamp.nep.split.SplitOperator.relative_residual`, ``‖D(s) x‖ / (Σ_k |f_k(s)| ‖A_k‖_F ‖x‖)``,
     from one sparse-times-block product per term."""
-    R = _residual_vectors(red, s, Xs, p)
+    R = _residual_vectors(red, s, Xs, p, exact)
     if not len(s):
         return R, np.zeros(0)
     f, _ = red.coefficients(s, np.full(len(s), p))
     return R, np.linalg.norm(R, axis=1) / ((np.abs(f) @ red.norms) * np.linalg.norm(Xs, axis=1))
 
 
-def _residual_vectors(red, s, Xs, p):
-    """``D(s) x`` of the reduced operator for pairs ``(s, x)``, shape (B, n)."""
+def _residual_vectors(red, s, Xs, p, exact=(None, None)):
+    """``D(s) x`` of the reduced operator for pairs ``(s, x)``, shape (B, n).
+
+    ``exact = (k, AX)``: the products of term ``k`` given, ``AX`` (B, n) (the stiffness images of the space).
+    """
     if not len(s):
         return np.zeros((0, red.size), dtype=complex)
     f, _ = red.coefficients(s, np.full(len(s), p))
     RT = np.zeros((red.size, len(s)), dtype=complex)  # (n, B): the products' own layout
     XTr, XTi = np.ascontiguousarray(Xs.real.T), np.ascontiguousarray(Xs.imag.T)
     for k, term in enumerate(red.terms):
+        if k == exact[0] and exact[1] is not None:
+            RT += exact[1].T * f[:, k][None, :]
+            continue
         A = term.matrix
         RT += (A @ XTr) * f[:, k][None, :]
         RT += (A @ XTi) * (1j * f[:, k])[None, :]

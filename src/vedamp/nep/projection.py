@@ -42,7 +42,7 @@ DROP = 1e-10
 GRAM_DROP = 1e-8
 
 
-def orthonormal_extension(V: np.ndarray, Z: np.ndarray, drop: float = DROP) -> np.ndarray:
+def orthonormal_extension(V: np.ndarray, Z: np.ndarray, drop: float = DROP, transform: bool = False):
     """Orthonormal columns spanning the part of ``span(Z)`` outside ``span(V)``.
 
     Block classical Gram–Schmidt, twice against ``V``, then SVQB
@@ -62,25 +62,35 @@ def orthonormal_extension(V: np.ndarray, Z: np.ndarray, drop: float = DROP) -> n
     Z : ndarray, shape (n, b)
         Real.
     drop : float
+    transform : bool
+        Also return ``A`` (b × b') and ``B`` (k × b') with ``U = Z A − V B``.
 
     Returns
     -------
-    ndarray, shape (n, b') with b' <= b
+    U : ndarray, shape (n, b') with b' <= b
+    (U, A, B) when ``transform``
     """
     drop = max(drop, GRAM_DROP)
     Z = np.array(Z, dtype=float)
     norms = np.linalg.norm(Z, axis=0)
+    A = np.diag(np.where(norms > 0, 1.0 / np.where(norms > 0, norms, 1.0), 0.0))[:, norms > 0]
     Z = Z[:, norms > 0] / norms[norms > 0]
+    B = np.zeros((V.shape[1], Z.shape[1]))
     for sweep in range(2):
         if Z.shape[1] == 0:
-            return np.zeros((V.shape[0], 0))
+            break
         for _ in range(2):
             if V.shape[1]:
-                Z -= V @ (V.T @ Z)
-        lam, U = np.linalg.eigh(Z.T @ Z)
+                H = V.T @ Z
+                Z -= V @ H
+                B += H
+        lam, W = np.linalg.eigh(Z.T @ Z)
         keep = lam > (drop if sweep == 0 else 0.5) ** 2
-        Z = Z @ (U[:, keep] / np.sqrt(lam[keep]))
-    return Z
+        C = W[:, keep] / np.sqrt(lam[keep])
+        Z, A, B = Z @ C, A @ C, B @ C
+    if Z.shape[1] == 0:
+        Z, A, B = np.zeros((V.shape[0], 0)), A[:, :0], B[:, :0]
+    return (Z, A, B) if transform else Z
 
 
 def _blocks(A, n):
@@ -127,8 +137,14 @@ class Subspace:
         Unknowns spanned by the basis; the other ``m`` are kept whole.
     """
 
-    def __init__(self, op: SplitOperator, n: int):
+    def __init__(self, op: SplitOperator, n: int, exact_term: int | None = None):
         self.op = op
+        #: The term whose structural block is projected from the images ``A v`` given with the vectors
+        #: (:meth:`extend`), not from products: for a stiffness ``K`` and ``v = K⁻¹ w``, ``K v = w`` holds
+        #: exactly, while the product ``K v`` carries an error of ``ε ‖K‖ ‖v‖``, far above ``ω₁² ‖M v‖``
+        #: for the lowest modes of a tall finite-element frame.
+        self.exact_term = exact_term
+        self.AV = np.zeros((int(n), 0))
         self.n = int(n)
         self.m = op.size - self.n
         self.blocks = [_blocks(t.matrix, self.n) for t in op.terms]
@@ -147,15 +163,36 @@ class Subspace:
         """Columns of ``V``."""
         return self.V.shape[1]
 
-    def extend(self, Z, drop: float = DROP) -> int:
-        """Add the part of ``span(Z)`` (real, shape (n, b)) outside the basis; returns how many columns were added."""
-        U = orthonormal_extension(self.V, Z, drop)
+    def extend(self, Z, drop: float = DROP, images=None) -> int:
+        """Add the part of ``span(Z)`` (real, shape (n, b)) outside the basis; returns how many columns were added.
+
+        ``images``: ``A Z`` of :attr:`exact_term`, for vectors well outside the space (the starting ones);
+        without them the new columns' products are formed, and their couplings with the old ones come from the
+        old images.
+        """
+        U, Ac, Bc = orthonormal_extension(self.V, Z, drop, transform=True)
         b = U.shape[1]
         if b == 0:
             return 0
         V_old = self.V
+        if self.exact_term is not None:
+            k = self.exact_term
+            if images is not None:
+                AU = np.asarray(images, dtype=float) @ Ac - self.AV @ Bc
+                new_cols = V_old.T @ AU
+            else:
+                # a correction nearly inside the space: its images would cancel (the new part is small), so the
+                # product; the couplings from the old images, (A V_old)ᵀ U, exact where V_old holds the low modes
+                AU = self.blocks[k][0] @ U
+                new_cols = self.AV.T @ U
+            corner = U.T @ AU
+            corner = 0.5 * (corner + corner.T)
+            self.ss[k] = np.block([[self.ss[k], new_cols], [new_cols.T, corner]])
+            self.AV = np.hstack([self.AV, AU])
         for k, (ss, si, is_, _) in enumerate(self.blocks):
-            if ss is not None:
+            if k == self.exact_term:
+                pass
+            elif ss is not None:
                 AU = ss @ U
                 new_cols = V_old.T @ AU  # V_oldᵀ A U
                 new_rows = new_cols.T if self.symmetric[k] else (ss.T @ U).T @ V_old  # Uᵀ A V_old
@@ -172,6 +209,8 @@ class Subspace:
         """Keep only ``span(V Y)`` (``Y`` orthonormal, shape (k, l)): the basis becomes ``V Y``, its projections
         ``Yᵀ (·) Y`` — no product with the terms' matrices."""
         self.V = self.V @ Y
+        if self.exact_term is not None:
+            self.AV = self.AV @ Y
         self.ss = [Y.T @ ss @ Y for ss in self.ss]
         self.si = [Y.T @ si for si in self.si]
         self.is_ = [is_ @ Y for is_ in self.is_]
@@ -197,6 +236,15 @@ class Subspace:
         """The projected problem: a dense SplitOperator of size ``l + m``, the same functions and problems."""
         terms = [t.replaced(matrix=A) for t, A in zip(self.op.terms, self.term_matrices(Y))]
         return self.op.with_terms(terms)
+
+    def lift_images(self, coords, Y=None) -> np.ndarray:
+        """``A x`` of :attr:`exact_term` for the structural parts of :meth:`lift`, from the images, shape (B, n)."""
+        coords = np.atleast_2d(coords)
+        l = coords.shape[1] - self.m
+        c = coords[:, :l] if Y is None else coords[:, :l] @ Y.T
+        if np.iscomplexobj(c):
+            return c.real @ self.AV.T + 1j * (c.imag @ self.AV.T)
+        return c @ self.AV.T
 
     def lift(self, coords, Y=None) -> np.ndarray:
         """Full vectors ``W_Y c`` of coordinates ``c`` (shape (B, l + m)), shape (B, N)."""
