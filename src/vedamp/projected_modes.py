@@ -291,6 +291,7 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
     red_scaled = reduced_operator(model, op_temps).scaled(d)
     (k_red_stiff,) = red_scaled.terms_of(Role.STIFFNESS)
     cap = _max_dimension(opt, n, base, count)
+    limit = max(cap, int(limits.MEMORY_BUDGET_BYTES // (16 * max(n, 1))))  # the space and its stiffness images
 
     branches, residuals, previous = [], [], None
     for p in range(len(temps)):
@@ -327,9 +328,12 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
             # a pair whose residual no longer falls is at the rounding level of the full problem: stop there
             keys = _pair_keys(pairs)
             progress = np.array([not (k in last and r > STALL * last[k]) for k, r in zip(keys, rel)], dtype=bool)
+            moving = np.array([not (k in last and r > 0.9 * last[k]) for k, r in zip(keys, rel)], dtype=bool)
             last = dict(zip(keys, rel))
             if not failed and not (open_ & (progress | (rel > opt.accept))).any():
                 break
+            if not failed and not (open_ & moving).any() or sub.dimension >= limit:
+                break  # no residual falls any more, or the space fills its memory: the tests below decide
             Z = solve(R[open_].T / d[:, None]) / d_space[:, None]  # K⁻¹ D(s) x, in the space's coordinates
             Z = np.hstack([Z.real, Z.imag])
             added = sub.extend(Z)
