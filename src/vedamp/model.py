@@ -224,7 +224,7 @@ class Model:
         """True when the structure or a layer holds sparse matrices (sparse solvers are used)."""
         return self.structure.sparse or any(is_sparse(layer.matrix) for layer in self.layers)
 
-    def undamped_modes(self, count: int | None = None, stiffness_solve=None):
+    def undamped_modes(self, count: int | None = None, stiffness_solve=None, tol: float = 0.0):
         """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes.
 
         Parameters
@@ -238,6 +238,9 @@ class Model:
         stiffness_solve : callable, optional
             ``x = K⁻¹ b`` from a factorisation the caller holds (sparse
             structures: the shift-invert solve then takes no LU of its own).
+        tol : float
+            Relative accuracy of the sparse shift-invert Lanczos (ARPACK's
+            ``tol``; 0: machine precision).
 
         Returns
         -------
@@ -260,7 +263,7 @@ class Model:
             cached = next((c for k, c in sorted(self._undamped, key=lambda kc: kc[0]) if k >= key), None)
         if cached is None:
             if self.structure.sparse and count < n - 1:
-                cached = _lowest_sparse(self.structure.stiffness, self.structure.mass, count, stiffness_solve)
+                cached = _lowest_sparse(self.structure.stiffness, self.structure.mass, count, stiffness_solve, tol)
             else:
                 cached = _all_undamped(self.structure.stiffness, self.structure.mass)
             self._undamped.append((key, cached))
@@ -318,7 +321,7 @@ def _all_undamped(K, M):
     return np.sqrt(lam), Linv.T @ y
 
 
-def _lowest_sparse(K, M, count, stiffness_solve=None):
+def _lowest_sparse(K, M, count, stiffness_solve=None, tol=0.0):
     """The ``count`` lowest eigenpairs of ``K φ = ω² M φ`` by sparse shift-invert Lanczos.
 
     The starting vector is seeded, so that the same model gives the same
@@ -331,7 +334,7 @@ def _lowest_sparse(K, M, count, stiffness_solve=None):
     opinv = None
     if stiffness_solve is not None:
         opinv = spla.LinearOperator(K.shape, matvec=stiffness_solve, dtype=float)
-    lam, phi = spla.eigsh(K.tocsc(), k=count, M=M.tocsc(), sigma=0.0, which="LM", v0=v0, OPinv=opinv)
+    lam, phi = spla.eigsh(K.tocsc(), k=count, M=M.tocsc(), sigma=0.0, which="LM", v0=v0, OPinv=opinv, tol=tol)
     order = np.argsort(lam)
     lam, phi = lam[order][:count], phi[:, order][:, :count]
     phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))

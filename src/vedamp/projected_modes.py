@@ -15,8 +15,12 @@ problems*, BIT 44, 2004) with a fixed preconditioner:
    (:func:`vedamp.nep.continuation.continuation`), started from the modes of
    the projected undamped problem.  Because ``V`` holds the undamped modes,
    the ``K`` lowest of those are the ``K`` lowest undamped modes of the full
-   structure (checked to 1e-8), so mode ``i`` is still the branch continued
-   from undamped mode ``i``.
+   structure (each nearest its own, within :data:`MATCH`), so mode ``i`` is
+   still the branch continued from undamped mode ``i``.  The stiffness of the
+   starting vectors is projected from their exact images (``K φ = ω² M φ``,
+   ``K (K⁻¹E) = E``), not from products ``K v``, whose rounding ``ε ‖K‖ ‖v‖``
+   would swamp ``ω₁²`` of a tall frame (its Rayleigh quotient kept only a few
+   digits at 10⁶ DOFs); residuals take ``K x`` from the same images.
 3. **Full residual test.**  Every eigenpair is lifted to the full problem and
    its relative residual measured exactly as the certificate of
    :class:`vedamp.Mode` (``diag(K)^-½`` scaling).  Pairs above the tolerance
@@ -149,6 +153,9 @@ class _Cached:
 #: Print each iteration's state to standard error (environment variable VEDAMP_TRACE_PROJECTION=1).
 TRACE = os.environ.get("VEDAMP_TRACE_PROJECTION") == "1"
 
+#: ARPACK's tolerance for the undamped modes of the starting space.
+LANCZOS_TOL = 1e-12
+
 #: The projected undamped frequencies must match the structure's to this (relative).
 MATCH = 1e-4
 
@@ -247,10 +254,10 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
     # a space of every structural DOF (small models): the identity basis in the model's own coordinates, so
     # that the projected problem is the full one, number for number, and so is its continuation
     whole = count + extra >= n and n <= limits.DENSE_TERM_LIMIT
-    mop = model.operator(op_temps)
     d = residual_scaling(model)
     if whole:
         omega0, phi = model.undamped_modes(None if lowest is None else count)
+        mop = model.operator(op_temps)
         d_space = np.ones(n)
         basis, statics = np.eye(n), np.zeros((n, 0))
         starts = (omega0, phi)
@@ -259,11 +266,14 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         if model.structure.sparse and n_start in cache.undamped:  # a sweep of parameters: the same structure
             omega_all, phi_all = cache.undamped[n_start]
         else:
+            # ARPACK to 1e-12 (a fifth fewer solves than to machine precision; the eigenvalues agree to 2e-15):
+            # the space needs the modes in it, the projected undamped problem then resolves them exactly
             omega_all, phi_all = model.undamped_modes(n_start, stiffness_solve=solve if model.structure.sparse
-                                                      else None)
+                                                      else None, tol=LANCZOS_TOL)
             if model.structure.sparse:
                 cache.undamped = {n_start: (omega_all, phi_all)}
         omega0 = omega_all[:count]
+        mop = model.operator(op_temps)  # after the undamped modes: it takes ω₁ from them (no eigensolve of its own)
         # the space in the equilibrated coordinates y = S⁻¹x, S = diag(K)^-½ (the certificate's): the DOFs of
         # a finite-element model differ in units by up to ten decades, and Vᵀ A V would otherwise carry the
         # rounding of the stiffest
