@@ -136,6 +136,8 @@ def test_sandwich_beams(tmp_path, N):
     answer converges in one step to a point 5e-9 away; README): it is compared to 2e-8.
     """
     model = load_model(write_example(f"sandwich_beam_{N}", tmp_path))
+    if N == 840:  # the model keeps every mode of a dense eigensolver, which the projection then starts from
+        model.undamped_modes()
     proj, _ = assert_same(model, [None], 12, skip=(1,) if N == 840 else ())
     ref = vedamp.modes(model, lowest=1, method="continuation").eigenvalues[0]
     assert abs(proj[0].eigenvalues[0] - ref) <= 2e-8 * abs(ref)

@@ -278,11 +278,14 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
         # a finite-element model differ in units by up to ten decades, and Vᵀ A V would otherwise carry the
         # rounding of the stiffest
         d_space = d
-        basis = phi_all / d[:, None]
+        # the modes after one step of inverse iteration, φ' = K⁻¹ (ω² M φ), so that their stiffness images are
+        # exact whatever solver found φ (a model's cached modes may come from a dense eigensolver)
+        mode_loads = (model.structure.mass @ phi_all) * omega_all[None, :] ** 2
+        basis = solve(mode_loads) / d[:, None]
         loads = _static_loads(model, mop.split, phi_all[:, :count])
         statics = solve(loads) / d[:, None]
-        # their images under the equilibrated stiffness S K S, exactly: S (ω² M φ) and S (load)
-        basis_images = d[:, None] * (model.structure.mass @ phi_all) * omega_all[None, :] ** 2
+        # their images under the equilibrated stiffness S K S: S (ω² M φ) and S (load)
+        basis_images = d[:, None] * mode_loads
         static_images = d[:, None] * loads
         starts = None
     d_full = np.ones(mop.split.size)
