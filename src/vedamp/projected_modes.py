@@ -521,16 +521,16 @@ def _residual_vectors(red, s, Xs, p, exact=(None, None)):
     if not len(s):
         return np.zeros((0, red.size), dtype=complex)
     f, _ = red.coefficients(s, np.full(len(s), p))
-    RT = np.zeros((red.size, len(s)), dtype=complex)  # (n, B): the products' own layout
-    XTr, XTi = np.ascontiguousarray(Xs.real.T), np.ascontiguousarray(Xs.imag.T)
+    R = np.zeros((len(s), red.size), dtype=complex)
+    Xr, Xi = np.ascontiguousarray(Xs.real), np.ascontiguousarray(Xs.imag)
     for k, term in enumerate(red.terms):
         if k == exact[0] and exact[1] is not None:
-            RT += exact[1].T * f[:, k][None, :]
+            R += exact[1] * f[:, k][:, None]
             continue
         A = term.matrix
-        RT += (A @ XTr) * f[:, k][None, :]
-        RT += (A @ XTi) * (1j * f[:, k])[None, :]
-    return np.ascontiguousarray(RT.T)
+        for b in range(len(s)):  # one contiguous real product per pair and part: no strided copies of n × B blocks
+            R[b] += f[b, k] * (A @ Xr[b]) + (1j * f[b, k]) * (A @ Xi[b])
+    return R
 
 
 def _lifted(brs, pairs, X, cut_vectors):
