@@ -521,15 +521,23 @@ def _residual_vectors(red, s, Xs, p, exact=(None, None)):
     if not len(s):
         return np.zeros((0, red.size), dtype=complex)
     f, _ = red.coefficients(s, np.full(len(s), p))
-    R = np.zeros((len(s), red.size), dtype=complex)
+    B, n, T = len(s), red.size, len(red.terms)
+    R = np.empty((B, n), dtype=complex)
     Xr, Xi = np.ascontiguousarray(Xs.real), np.ascontiguousarray(Xs.imag)
-    for k, term in enumerate(red.terms):
-        if k == exact[0] and exact[1] is not None:
-            R += exact[1] * f[:, k][:, None]
-            continue
-        A = term.matrix
-        for b in range(len(s)):  # one contiguous real product per pair and part: no strided copies of n × B blocks
-            R[b] += f[b, k] * (A @ Xr[b]) + (1j * f[b, k]) * (A @ Xi[b])
+    rows = np.empty((2 * T, n))  # A_k x_r and A_k x_i of one pair, then two matrix-vector products with f
+    for b in range(B):
+        for k, term in enumerate(red.terms):
+            if k == exact[0] and exact[1] is not None:
+                rows[2 * k], rows[2 * k + 1] = exact[1][b].real, exact[1][b].imag
+            else:
+                rows[2 * k], rows[2 * k + 1] = term.matrix @ Xr[b], term.matrix @ Xi[b]
+        # Σ_k f_k (A_k x_r + i A_k x_i): real part fr·Ar − fi·Ai, imaginary part fi·Ar + fr·Ai
+        cr = np.empty(2 * T)
+        ci = np.empty(2 * T)
+        cr[0::2], cr[1::2] = f[b].real, -f[b].imag
+        ci[0::2], ci[1::2] = f[b].imag, f[b].real
+        R[b].real = cr @ rows
+        R[b].imag = ci @ rows
     return R
 
 
