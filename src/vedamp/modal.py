@@ -326,7 +326,9 @@ def modes_at(model, temperatures, options=None, lowest: int | None = None,
         degrees of freedom).
     method : str, optional
         A name of :data:`vedamp.solvers.MODE_METHODS`: ``"continuation"``
-        (the default) or ``"exact"`` (rational α, small models).
+        (the default for dense models), ``"projection"`` (the default for
+        sparse ones: :func:`vedamp.solvers.default_mode_method`) or
+        ``"exact"`` (rational α, small models).
 
     Returns
     -------
@@ -395,7 +397,8 @@ def continuation_modes(model, temperatures, options: ContinuationOptions | None 
     return modal_results(model, temps, branches, omega0)
 
 
-def modal_results(model, temperatures, branches, omega0) -> list[ModalResult]:
+def modal_results(model, temperatures, branches, omega0, sums_of_drifts=None,
+                  residuals=None) -> list[ModalResult]:
     """ModalResults from the ends of the branches of every mode at every temperature.
 
     Computes the residuals of every eigenpair (both roots of an overdamped
@@ -410,6 +413,12 @@ def modal_results(model, temperatures, branches, omega0) -> list[ModalResult]:
         overdamped or branch_cut).
     omega0 : ndarray
         Undamped frequencies the modes start from, rad/s.
+    sums_of_drifts : callable, optional
+        ``sums_of_drifts(omega1) -> S_m`` per temperature (a solver's own way
+        to them); :func:`vedamp.response.sum_of_drifts_at` by default.
+    residuals : list of (float or None), optional
+        One per branch, already computed by :func:`~vedamp.assembly.reduced_residuals`'s formula
+        (the larger of an overdamped pair's two); computed here by default.
     """
     temps, op_temps = problem_temperatures(temperatures)
     n_dof, n = model.n, len(omega0)
@@ -422,14 +431,14 @@ def modal_results(model, temperatures, branches, omega0) -> list[ModalResult]:
             vectors.append(vec[:n_dof])
             owner.append(b)
             point_temps.append(temps[b // n])
-    residual = [None] * len(branches)
-    if points:
+    residual = [None] * len(branches) if residuals is None else list(residuals)
+    if points and residuals is None:
         T_arg = None if op_temps is None else np.array(point_temps, dtype=float)
         for b, r in zip(owner, reduced_residuals(model, np.array(points), np.array(vectors), T_arg)):
             residual[b] = max(residual[b] or 0.0, float(r))
     all_modes = [_mode(b % n + 1, br, n_dof, residual[b], float(omega0[b % n])) for b, br in enumerate(branches)]
     omega1 = np.array([all_modes[k * n].omega for k in range(len(temps))])
-    sm = sum_of_drifts_at(model, omega1, op_temps)
+    sm = sum_of_drifts_at(model, omega1, op_temps) if sums_of_drifts is None else sums_of_drifts(omega1)
     return [ModalResult(None if temps[k] is None else float(temps[k]), tuple(all_modes[k * n:(k + 1) * n]),
                         float(sm[k]), model.structure.kind) for k in range(len(temps))]
 

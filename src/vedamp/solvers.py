@@ -5,10 +5,16 @@ of named methods, and ``method=`` picks one.
 
 ``modes(model, T, method=...)`` — :data:`MODE_METHODS`:
 
-``"continuation"`` (default)
+``"continuation"`` (default for dense models)
     Homotopy continuation of each undamped mode (:mod:`vedamp.nep.continuation`):
     any α, dense or sparse models of any size, batched over modes and
     temperatures.
+``"projection"`` (default for sparse models)
+    Nonlinear Rayleigh–Ritz (:mod:`vedamp.projected_modes`): the same
+    continuation on a small projected problem whose search space starts from
+    the undamped modes and static damper responses and grows by preconditioned
+    residuals, one factorisation of ``K`` per structure (kept across calls),
+    every eigenpair checked by its residual on the full problem.
 ``"exact"``
     For rational α = p/q: the same homotopy followed through the *exact*
     spectrum of the linearised matrix polynomial at each step
@@ -50,7 +56,8 @@ from typing import Callable
 
 from .errors import InputError
 
-__all__ = ["Method", "MODE_METHODS", "SPECTRUM_METHODS", "register", "mode_method", "spectrum_method"]
+__all__ = ["Method", "MODE_METHODS", "SPECTRUM_METHODS", "register", "mode_method", "spectrum_method",
+           "default_mode_method"]
 
 
 @dataclass(frozen=True)
@@ -120,6 +127,8 @@ def _exact_applies(limit_name: str):
 
 register("modes", "continuation", "vedamp.modal:continuation_modes",
          "homotopy continuation from the undamped modes (any alpha, any size)")
+register("modes", "projection", "vedamp.projected_modes:projection_modes",
+         "nonlinear Rayleigh-Ritz on a search space, one factorisation of K (any alpha; large models)")
 register("modes", "exact", "vedamp.exact:exact_modes",
          "the homotopy followed through exact spectra (rational alpha, small models)",
          _exact_applies("EXACT_MODES_PENCIL"))
@@ -130,9 +139,22 @@ register("spectrum", "exact", "vedamp.exact:exact_spectra",
          _exact_applies("EXACT_SPECTRUM_PENCIL"))
 
 
+def default_mode_method(model) -> str:
+    """The modes method used when none is named: ``"projection"`` for sparse models, else ``"continuation"``.
+
+    Both give the same eigenvalues (to 1e-9 relative where an eigenvalue holds
+    that many digits: ``tests/test_projection.py``); on sparse models the
+    projection takes one factorisation of ``K`` instead of several sparse LUs
+    per mode.  Small dense models are solved faster by the batched dense
+    continuation.
+    """
+    return "projection" if model.sparse else "continuation"
+
+
 def _lookup(problem: str, name, model) -> Method:
     registry = _REGISTRIES[problem]
-    name = _DEFAULTS[problem] if name is None else name
+    if name is None:
+        name = default_mode_method(model) if problem == "modes" else _DEFAULTS[problem]
     method = registry.get(name)
     if method is None:
         from .hints import did_you_mean
@@ -148,9 +170,36 @@ def _lookup(problem: str, name, model) -> Method:
 
 
 def mode_method(name, model):
-    """The modes method ``name`` (the default if None), checked against ``model``; its function is ``.solve``."""
+    """The modes method ``name`` (the default if None), checked against ``model``; its function is ``.solve``.
+
+    The default projection of a sparse model falls back on the continuation
+    of the full problem when one of its modes does not converge (a named
+    ``method="projection"`` reports the failure instead).
+    """
     method = _lookup("modes", name, model)
+    if name is None and method.name == "projection":
+        return _Bound(_with_fallback(method.function(), MODE_METHODS["continuation"].function()))
     return _Bound(method.function())
+
+
+def _with_fallback(first: Callable, second: Callable) -> Callable:
+    def solve(model, temperatures, options, lowest):
+        from .errors import ConvergenceError
+
+        try:
+            return first(model, temperatures, options, lowest)
+        except ConvergenceError:
+            return second(model, temperatures, _continuation_options(options), lowest)
+
+    return solve
+
+
+def _continuation_options(options):
+    """The continuation's part of a projection's options (which hold them)."""
+    inner = getattr(options, "continuation", options)
+    from .nep.continuation import ContinuationOptions
+
+    return inner if isinstance(inner, ContinuationOptions) else None
 
 
 def spectrum_method(name, model):
