@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import math
 
 import numpy as np
@@ -390,8 +392,9 @@ def test_result_interface(tmp_path):
     text = result.to_csv(tmp_path / "r.csv")
     assert text.splitlines()[0].startswith("quantity,index,unit,rms,expected_peak")
     assert len(text.splitlines()) == 1 + 3 + 3 + 3 + 3
-    df = result.to_pandas()
-    assert list(df["quantity"].unique()) == ["displacement", "drift", "absolute_acceleration", "damper_force"]
+    if importlib.util.find_spec("pandas") is not None:  # an extra ([pandas]); .ci/run installs it
+        df = result.to_pandas()
+        assert list(df["quantity"].unique()) == ["displacement", "drift", "absolute_acceleration", "damper_force"]
     assert "largest RMS drift" in repr(result)
     assert "<table>" in result._repr_html_()
     fig = result.plot(tmp_path / "r.png")
