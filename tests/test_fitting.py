@@ -181,3 +181,23 @@ def test_one_temperature_without_a_shift_law():
 
     m = loads("[structure]\ntype = \"shear_frame\"\nmasses = [5000.0]\nstiffnesses = [2.6e6]\n\n" + block)
     assert m.dampers[0].network.complex_modulus(3.0) == pytest.approx(r.modulus(np.array([3.0]))[0], rel=1e-5)
+
+
+def test_a_parameter_the_data_do_not_need_is_reported_at_its_bound():
+    """Data of a springpot alone (V) fitted with K.  With 1 % noise k0 is consistent with 0 (within 3σ);
+    without noise it runs to its floor, where the data do not feel it: flagged, with no uncertainty,
+    while the others keep theirs."""
+    from vedamp.rheology import V
+
+    truth = dict(c0=4.0e4, alpha=0.6)
+    law = WLF(6.71, 135.0, 20.0)
+    noisy = fit(synthetic(V(**truth), law, kind="K", seed=5), model="K", reference_temperature=20.0)
+    assert noisy.parameter("k0") <= 3 * noisy.uncertainty("k0")
+    # k0 > 0 is a constraint: where the noise would want k0 < 0, c0 takes it up (a bias of a few σ at most)
+    _within(noisy, {"alpha": 0.6, "C1": 6.71, "C2": 135.0})
+    _within(noisy, {"c0": 4.0e4}, k=5.0)
+    exact = fit(synthetic(V(**truth), law, kind="K", noise=0.0), model="K", reference_temperature=20.0)
+    assert exact.parameter("k0") < 1e-6
+    assert "k0" in exact.at_bounds and not np.isfinite(exact.uncertainty("k0"))
+    assert exact.parameter("c0") == pytest.approx(4.0e4, rel=1e-6)
+    assert np.isfinite(exact.uncertainty("c0"))

@@ -229,6 +229,10 @@ def _result(problem, theta, active, FitResult):
     s2 = rss / (n_res - k)
     # unknowns that ended on a bound are held there: the covariance is that of the others
     bound = np.zeros(k, dtype=bool) if active is None else np.asarray(active) != 0
+    # an unknown the data do not feel (its Jacobian column ~0: e.g. a k0 that ran towards its floor of
+    # 1e-140 because the springpot alone fits) is held too, and reported at its bound with no uncertainty
+    column = np.linalg.norm(J, axis=0)
+    bound |= column <= 1e-10 * max(float(np.max(column)), 1e-300)
     free = ~bound
     cov_t = np.zeros((k, k))
     cov_t[np.ix_(free, free)] = s2 * np.linalg.pinv(J[:, free].T @ J[:, free], rcond=1e-13)
