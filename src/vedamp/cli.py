@@ -497,11 +497,10 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
 
 def _record_columns(model_path, path, units, scale, dt, extend, method, random_columns):
     """The sweep response of ``--record`` (with the ``--spectrum`` one before it, if any)."""
-    from .history.records import read_record
+    from .history.records import check_extend, read_record
     from .history.sweep import HistoryColumns
 
-    if not (extend >= 0 and extend < float("inf")):
-        raise InputError("--record-extend", f"must be a number of seconds >= 0, got {extend:g}")
+    extend = check_extend(extend, "--record-extend")
     if os.path.abspath(path) == os.path.abspath(model_path):
         raise InputError("--record", "is the model file")
     try:
@@ -510,7 +509,7 @@ def _record_columns(model_path, path, units, scale, dt, extend, method, random_c
         field = {"units": "--record-units", "scale": "--record-scale", "dt": "--record-dt",
                  "record": "--record"}.get(err.field, err.field)  # else the file's name
         raise InputError(field, err.message) from None
-    columns = HistoryColumns(record, method, float(extend))
+    columns = HistoryColumns(record, method, extend)
     if random_columns is None:
         return columns
     from .studies import CombinedResponse

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import InputError
 from .raw import RawHistory
-from .records import GroundMotion, read_record
+from .records import GroundMotion, check_extend, read_record
 from .result import HistoryResult
 
 __all__ = ["RawHistory", "GroundMotion", "read_record", "time_history", "HistoryResult", "METHODS"]
@@ -87,12 +87,7 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
         raise InputError("record", f"must be a GroundMotion (see read_record), got {type(record).__name__}")
     if method not in METHODS:
         raise InputError("method", f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
-    try:
-        extend = float(extend)
-    except (TypeError, ValueError):
-        raise InputError("extend", f"must be a number of seconds, got {extend!r}") from None
-    if not (np.isfinite(extend) and extend >= 0):
-        raise InputError("extend", f"must be a non-negative number of seconds, got {extend!r}")
+    extend = check_extend(extend)
     T = model.resolve_temperature(temperature)
     info = None
     if method == "fft":

@@ -104,6 +104,7 @@ import numpy as np
 from .. import limits
 from ..errors import InputError
 from .raw import RawHistory
+from .records import check_extend
 
 __all__ = ["fft_response", "FFTInfo", "WRAP_EPSILON", "PEAK_TOLERANCE", "H_BUDGET_BYTES", "oversampling"]
 
@@ -405,12 +406,7 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
         The history at ``t = j dt/R`` for ``0 ≤ t ≤ T_out = (N − 1) dt + extend``.
     """
     start = _time.perf_counter()
-    try:
-        extend = float(extend)
-    except (TypeError, ValueError):
-        raise InputError("extend", f"must be a number of seconds, got {extend!r}") from None
-    if not (math.isfinite(extend) and extend >= 0):
-        raise InputError("extend", f"must be a non-negative number of seconds, got {extend!r}")
+    extend = check_extend(extend)
     T = model.resolve_temperature(temperature)
     dt = record.dt
     a = record.acceleration

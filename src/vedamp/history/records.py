@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["G", "GroundMotion", "read_record", "UNITS", "RECORDS", "record_path"]
+__all__ = ["G", "GroundMotion", "read_record", "UNITS", "RECORDS", "record_path", "check_extend"]
 
 #: Records shipped with vedamp (``src/vedamp/data/ground_motions``, provenance in its README): name -> file.
 RECORDS = {"elcentro": "RSN6_IMPVALL.I_I-ELC180.AT2", "elcentro_chopra": "elcentro_1940_ns_chopra.csv"}
@@ -180,6 +180,23 @@ def _hold(record: GroundMotion, t):
     times = np.append(record.time, record.npts * record.dt)
     values = np.append(record.acceleration, 0.0)
     return np.interp(t, times, values, left=0.0, right=0.0)
+
+
+def check_extend(extend, field: str = "extend") -> float:
+    """Seconds of quiet after a record, as a float.
+
+    Raises
+    ------
+    InputError
+        Not a finite number ≥ 0 (named ``field``).
+    """
+    try:
+        value = float(extend)
+    except (TypeError, ValueError):
+        raise InputError(field, f"must be a number of seconds, got {extend!r}") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise InputError(field, f"must be a non-negative number of seconds, got {extend!r}")
+    return value
 
 
 def _check_scale(scale) -> float:
