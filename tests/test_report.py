@@ -360,16 +360,6 @@ def test_missing_design_file(paper_file, tmp_path, capsys):
 # -- the time-history section ----------------------------------------------------------------------
 
 
-def test_record_without_time_histories_names_record(paper_file, tmp_path, capsys, monkeypatch):
-    import vedamp.history
-
-    monkeypatch.delattr(vedamp.history, "time_history", raising=False)
-    record = tmp_path / "record.txt"
-    record.write_text("0 0\n", encoding="utf-8")
-    code, _, err = run(["report", str(paper_file), "-o", str(tmp_path / "out"), "--record", str(record)], capsys)
-    assert code == 2 and err.count("\n") == 1 and err.startswith("vedamp: error: --record"), err
-
-
 def test_record_options_need_record(paper_file, tmp_path, capsys):
     code, _, err = run(["report", str(paper_file), "-o", str(tmp_path), "--record-units", "g"], capsys)
     assert code == 2 and err.count("\n") == 1 and "--record" in err

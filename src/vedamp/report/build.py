@@ -353,23 +353,10 @@ def design_models(model, design: dict):
 
 
 def history_api():
-    """``(read_record, time_history)`` of :mod:`vedamp.history`, or an InputError naming ``--record``."""
-    try:
-        from ..history import read_record, time_history
-    except ImportError:
-        raise InputError("--record", "time histories are not available in this vedamp "
-                                     "(vedamp.history.time_history is missing)") from None
+    """``(read_record, time_history)`` of :mod:`vedamp.history`, imported when a record is given."""
+    from ..history import read_record, time_history
+
     return read_record, time_history
-
-
-def _history_dict(result) -> dict:
-    for name in ("to_dict", "as_dict"):
-        method = getattr(result, name, None)
-        if callable(method):
-            data = method()
-            if isinstance(data, dict):
-                return data
-    raise InputError("--record", f"the time-history result {type(result).__name__} has no to_dict()")
 
 
 def histories(model, record, temperatures, time_history) -> list:
@@ -377,7 +364,7 @@ def histories(model, record, temperatures, time_history) -> list:
     out = []
     for T in temperatures:
         result = time_history(model, record, T)
-        out.append({"temperature": T, "result": result, "data": _history_dict(result)})
+        out.append({"temperature": T, "result": result, "data": result.to_dict()})
     return out
 
 
