@@ -278,11 +278,8 @@ def test_api_errors(chopra):
         time_history(model, chopra, extend=-1)
     with pytest.raises(InputError, match="GroundMotion"):
         time_history(model, np.zeros(10))
-    import importlib.util
-
-    if importlib.util.find_spec("vedamp.history.newmark") is None:
-        with pytest.raises(InputError, match="newmark is not available"):
-            time_history(model, chopra, method="newmark")
+    with pytest.raises(InputError, match="oversample"):
+        time_history(model, chopra, method="newmark", oversample=2)
 
 
 def test_result_interface(chopra, tmp_path):

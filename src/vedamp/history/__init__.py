@@ -21,7 +21,7 @@ result
     :class:`HistoryResult` (drifts, absolute accelerations, base shear, peaks,
     JSON, CSV, figures).
 newmark
-    The ``"newmark"`` method (time stepping), when present.
+    The ``"newmark"`` method (time stepping).
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
     Raises
     ------
     InputError
-        An unknown method, a bad ``extend``, a method that is not available.
+        An unknown method, a bad ``extend``, an option of the other method.
     """
     if not isinstance(record, GroundMotion):
         raise InputError("record", f"must be a GroundMotion (see read_record), got {type(record).__name__}")
@@ -99,12 +99,7 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
     else:
         if oversample is not None:
             raise InputError("oversample", "is for method fft")
-        try:
-            from .newmark import adaptive_newmark_response
-        except ModuleNotFoundError as err:  # only the module itself missing, not something it imports
-            if err.name != f"{__name__}.newmark":
-                raise
-            raise InputError("method", "newmark is not available") from None
+        from .newmark import adaptive_newmark_response
 
         a = record.acceleration
         if extend > 0:
