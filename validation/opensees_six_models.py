@@ -137,23 +137,11 @@ def opensees_drifts(model, name: str, ag: np.ndarray, dt: float, temperature: fl
     return np.diff(np.concatenate([np.zeros((len(q), 1)), q], axis=1), axis=1)
 
 
-def fft_drifts(model, ag, dt, temperature):
-    """Storey drifts by vedamp's frequency-domain method, if that module is there (None otherwise)."""
-    try:
-        from vedamp.history import frequency_domain
-    except ImportError:
-        return None
-    for fn_name in ("fft_response", "frequency_domain_response", "response"):
-        fn = getattr(frequency_domain, fn_name, None)
-        if fn is None:
-            continue
-        try:
-            raw = fn(model, ag, dt, temperature=temperature)
-        except TypeError:
-            continue
-        q = raw.displacement[: len(ag)]
-        return np.diff(np.concatenate([np.zeros((len(q), 1)), q], axis=1), axis=1)
-    return None
+def fft_peak_drifts(model, ag, dt, temperature):
+    """Peak storey drifts of the continuous response by vedamp's frequency-domain method (m)."""
+    from vedamp.history import GroundMotion, time_history
+
+    return time_history(model, GroundMotion(ag, dt, name="El Centro"), temperature, method="fft").peaks["drift"]
 
 
 def main(argv=None):
@@ -172,11 +160,10 @@ def main(argv=None):
         q = ours.displacement
         drift_v = np.diff(np.concatenate([np.zeros((len(q), 1)), q], axis=1), axis=1)
         drift_o = opensees_drifts(model, name, ag, dt, T)
-        drift_f = fft_drifts(model, ag, dt, T)
         peak_o, peak_v = np.abs(drift_o).max(0), np.abs(drift_v).max(0)
         rel = np.abs(peak_v - peak_o) / peak_o
         hist = np.max(np.abs(drift_v - drift_o)) / np.max(np.abs(drift_o))
-        peak_f = None if drift_f is None else np.abs(drift_f).max(0)
+        peak_f = fft_peak_drifts(model, ag, dt, T)
         # OpenSees starts from zero acceleration, vedamp from the consistent one, -r a_g(0); El Centro's first
         # sample is not zero.  With a zero sample put in front both start alike: the same discrete equations.
         agz = np.concatenate([[0.0], ag])
@@ -188,25 +175,22 @@ def main(argv=None):
         print(f"{name:4s} peak drifts OpenSees {np.round(peak_o * 1e3, 3)} mm, vedamp {np.round(peak_v * 1e3, 3)} mm, "
               f"max rel. diff {rel.max():.1e}, whole history {hist:.1e}; zero first sample: {hist_z:.1e}")
 
-    has_fft = any(r[-1] is not None for r in rows)
     lines = [
         f"El Centro 1940 (RSN6 180°, {len(ag)} samples at {dt:g} s, PGA {np.abs(ag).max() / G:.3f} g), the paper's "
         f"five-storey frame, one damper per storey, α = 1, {T:g} °C (dashpot c0·a_T, a_T = {rows[0][2] / 4e4:.4f}); "
         f"Newmark γ = 1/2, β = 1/4 at the record's step in both programs.  Peak storey drifts, mm, storeys 1 … 5.",
         "",
         "| model | OpenSees peak drift [mm] | vedamp Newmark peak drift [mm] | rel. diff, peaks | rel. diff, history "
-        "| rel. diff, history, zero first sample |" + (" vedamp FFT peak drift [mm] |" if has_fft else ""),
-        "|---|---|---|---|---|---|" + ("---|" if has_fft else ""),
+        "| rel. diff, history, zero first sample | vedamp FFT peak drift [mm] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, k0, c0, b1, po, pv, rel, hist, hist_z, pf in rows:
         fmt = lambda p: " ".join(f"{x * 1e3:.3f}" for x in p)  # noqa: E731
-        line = f"| {name} | {fmt(po)} | {fmt(pv)} | {rel.max():.1e} | {hist:.1e} | {hist_z:.1e} |"
-        if has_fft:
-            line += f" {fmt(pf) if pf is not None else 'n/a'} |"
-        lines.append(line)
+        lines.append(f"| {name} | {fmt(po)} | {fmt(pv)} | {rel.max():.1e} | {hist:.1e} | {hist_z:.1e} | {fmt(pf)} |")
     lines += ["",
               "rel. diff, peaks = max over storeys |vedamp − OpenSees| / OpenSees; history = max over time and "
-              "storeys |Δ drift| / max |drift|.  The 1e-5 differences come from the start: El Centro's first sample "
+              "storeys |Δ drift| / max |drift|; the FFT column is the continuous response's peak (between samples too), "
+              "Newmark's and OpenSees' are at the record's samples.  The 1e-5 differences come from the start: El Centro's first sample "
               f"is {ag[0]:.4g} m/s², OpenSees starts from zero acceleration, vedamp from the consistent −r a_g(0).  "
               "With a zero sample put in front of the record (last column) both integrate the same discrete "
               "equations and agree to rounding."]
