@@ -78,13 +78,13 @@ def _load(path):
     return load_model(path)
 
 
-def _temperatures(text):
-    """The temperatures of ``-T``: None, or a list of floats."""
+def _temperatures(text, option: str = "--temperature"):
+    """The temperatures of ``-T`` (or of ``option``): None, or a list of floats."""
     if text is None:
         return None
     from .ranges import parse_values
 
-    return [float(t) for t in parse_values(text, "--temperature")]
+    return [float(t) for t in parse_values(text, option)]
 
 
 def _check_temperatures(values, model=None):
@@ -497,18 +497,14 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
 
 def _record_columns(model_path, path, units, scale, dt, extend, method, random_columns):
     """The sweep response of ``--record`` (with the ``--spectrum`` one before it, if any)."""
-    from .history.records import check_extend, read_record
+    from .cli_record_options import read_record_option
+    from .history.records import check_extend
     from .history.sweep import HistoryColumns
 
     extend = check_extend(extend, "--record-extend")
     if os.path.abspath(path) == os.path.abspath(model_path):
         raise InputError("--record", "is the model file")
-    try:
-        record = read_record(path, units=units, scale=scale, dt=dt)
-    except InputError as err:
-        field = {"units": "--record-units", "scale": "--record-scale", "dt": "--record-dt",
-                 "record": "--record"}.get(err.field, err.field)  # else the file's name
-        raise InputError(field, err.message) from None
+    record = read_record_option(path, units, scale, dt)
     columns = HistoryColumns(record, method, extend)
     if random_columns is None:
         return columns

@@ -114,5 +114,4 @@ def history(model, record_path, units, scale, dt, temperature, extend, method, f
         from .history.result import plot_histories
 
         plot_histories(results, path=plot_path,
-                       title=f"{os.path.basename(model)} under {record.name} (PGA {record.pga / 9.80665:.3g} g, "
-                             f"{method})")
+                       title=f"{os.path.basename(model)} under {record.describe(method)}")

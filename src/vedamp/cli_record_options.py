@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import click
 
-__all__ = ["record_options", "RECORD_DEFAULTS"]
+__all__ = ["record_options", "RECORD_DEFAULTS", "given_without_record", "read_record_option"]
 
 #: Each option's default: an option other than its default without ``--record`` is a mistake.
 RECORD_DEFAULTS = {"--record-units": None, "--record-scale": 1.0, "--record-dt": None, "--record-extend": 0.0,
@@ -54,3 +54,16 @@ def given_without_record(record_units, record_scale, record_dt, record_extend, r
         if value != RECORD_DEFAULTS[option]:
             return option
     return None
+
+
+def read_record_option(path, units, scale, dt):
+    """The record of ``--record`` (:func:`vedamp.history.read_record`), its mistakes named by these options."""
+    from .errors import InputError
+    from .history import read_record
+
+    try:
+        return read_record(path, units=units, scale=scale, dt=dt)
+    except InputError as err:
+        field = {"units": "--record-units", "scale": "--record-scale", "dt": "--record-dt",
+                 "record": "--record"}.get(err.field, err.field)  # else the file's name
+        raise InputError(field, err.message) from None

@@ -27,7 +27,7 @@ from .errors import InputError
 @click.option("--record", default=None, metavar="R",
               help="A ground-motion record: adds the time-history section (drift envelope, peaks) at the table's "
                    "temperatures.")
-@click.option("--record-units", "record_units", default=None, metavar="UNITS",
+@click.option("--record-units", "record_units", type=click.Choice(["g", "m/s2"]), default=None,
               help="With --record: the record's acceleration units (passed to vedamp.history.read_record).")
 @click.option("--record-scale", "record_scale", type=float, default=1.0, show_default=True,
               help="With --record: a factor on the record's accelerations.")
@@ -50,11 +50,12 @@ def report(model, output, temperature, at, record, record_units, record_scale, r
     import numpy as np
 
     from .modelfile import data_files
-    from .report.build import MAX_CHOSEN, build_report, history_api, read_design
+    from .cli_record_options import read_record_option
+    from .report.build import MAX_CHOSEN, build_report, read_design
     from .report.render import prepare_folder, write_report
 
     temps = _temperatures(temperature)
-    chosen = _temperatures(at)
+    chosen = _temperatures(at, "--at")
     if chosen is not None and len(chosen) > MAX_CHOSEN:
         raise InputError("--at", f"{len(chosen)} temperatures; at most {MAX_CHOSEN}")
     if temps is not None and len(temps) > 10_000:
@@ -65,13 +66,7 @@ def report(model, output, temperature, at, record, record_units, record_scale, r
     if record is None and (record_units is not None or record_dt is not None or record_scale != 1.0):
         raise InputError("--record", "--record-units, --record-scale and --record-dt need --record R")
     if record is not None:
-        read_record, _ = history_api()
-        try:
-            history = read_record(record, units=record_units, scale=record_scale, dt=record_dt)
-        except InputError as err:
-            if err.field.startswith("--"):
-                raise
-            raise InputError("--record", f"{record}: {err.message}") from None
+        history = read_record_option(record, record_units, record_scale, record_dt)
     design = read_design(design_path) if design_path is not None else None
     m = _load(model)
     _check_temperatures(temps, m)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 __all__ = [
     "DENSE_CHECK_LIMIT",
+    "PER_DRIFT_LIMIT",
     "ALL_MODES_LIMIT",
     "DENSE_TERM_LIMIT",
     "SPARSE_CONTOUR_ABOVE",
@@ -30,6 +31,10 @@ __all__ = [
 #: Sparse matrices up to this many degrees of freedom are checked for definiteness by a dense
 #: Cholesky factorisation (exact and fast: 2000² doubles are 32 MB); larger ones by a sparse LDLᵀ.
 DENSE_CHECK_LIMIT = 2000
+
+#: A sweep's response columns (``--spectrum``, ``--record``) give each drift a column of its own up to this
+#: many drifts (above it, only the largest): a table a reader can still scan.
+PER_DRIFT_LIMIT = 50
 
 #: Models above this many degrees of freedom need ``lowest`` (``--lowest K``) for their modes, and a
 #: region for their whole spectrum: all n branches of a larger model cost O(n⁴) dense work or n

@@ -49,6 +49,7 @@ from typing import Callable
 
 import numpy as np
 
+from .. import limits
 from ..errors import InputError
 
 __all__ = ["Objective", "OBJECTIVES", "PENDING", "register_objective", "get_objective", "aggregate",
@@ -272,7 +273,7 @@ class PeakFinder:
                 pp = np.zeros_like(pp)
             H = np.empty((w.size, self.model.n), dtype=complex)
             singular = np.zeros(w.size, dtype=bool)
-            size = 4096
+            size = max(1, limits.DENSE_BATCH_BYTES // (32 * self.model.n ** 2))  # n x n complex batches
             for a in range(0, w.size, size):
                 b = min(w.size, a + size)
                 T, _, _ = self.op.matrices(s[a:b], np.ones(b - a), pp[a:b], "T")
@@ -489,7 +490,7 @@ def peak_drift_frf(model, temperature=None) -> float:
 def _modal(model, temperatures):
     from ..modal import modes_at
 
-    return modes_at(model, temperatures, lowest=None if model.n <= 500 else 1)
+    return modes_at(model, temperatures, lowest=None if model.n <= limits.ALL_MODES_LIMIT else 1)
 
 
 def sum_of_drifts(model, temperature=None) -> float:

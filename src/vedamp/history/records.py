@@ -166,6 +166,10 @@ class GroundMotion:
         """Peak ground acceleration ``max |a_g|``, m/s² (that of the piecewise-linear record, at a sample)."""
         return float(np.max(np.abs(self.acceleration)))
 
+    def describe(self, detail: str | None = None) -> str:
+        """Its name and PGA in g (and ``detail``), for titles."""
+        return f"{self.name} (PGA {self.pga / G:.3g} g{'' if detail is None else ', ' + detail})"
+
     def at(self, t) -> np.ndarray:
         """The piecewise-linear acceleration at times ``t`` (s), m/s²; 0 after the record (and before 0)."""
         return _hold(self, np.asarray(t, dtype=float))

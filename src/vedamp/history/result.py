@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..results import Result
+from .records import G
 
 __all__ = ["HistoryResult", "plot_histories", "plot_envelopes"]
 
@@ -318,7 +319,7 @@ def plot_histories(results, path=None, title=None):
         if ax.has_data():
             ax.legend(fontsize=7, loc="best")
     r0 = results[0]
-    fig.suptitle(title or f"Response to {r0.record_name} (PGA {r0.record_pga / 9.80665:.3g} g)")
+    fig.suptitle(title or f"Response to {r0.record_name} (PGA {r0.record_pga / G:.3g} g)")
     fig.tight_layout()
     if path is not None:
         save_figure(fig, path)

@@ -5,7 +5,7 @@
 :func:`~vedamp.history.time_history` under one record and gives
 
 - ``peak_drift_1..P`` — the peak of each drift (storey, or the model's drift
-  pairs), m (only for ``P`` ≤ :data:`PER_DRIFT_LIMIT`);
+  pairs), m (only for ``P`` ≤ :data:`vedamp.limits.PER_DRIFT_LIMIT`);
 - ``peak_drift_max`` — the largest of them, m;
 - ``peak_absolute_acceleration_max`` — the largest peak absolute floor
   acceleration, m/s²;
@@ -24,12 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..limits import PER_DRIFT_LIMIT
+
 from .records import GroundMotion
 
 __all__ = ["HistoryColumns", "PER_DRIFT_LIMIT"]
 
-#: Most drifts that get a column each.
-PER_DRIFT_LIMIT = 50
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,7 +77,7 @@ class HistoryColumns:
 
     def describe(self) -> str:
         """A few words for a figure's title."""
-        return f"{self.record.name} (PGA {self.record.pga / 9.80665:.3g} g, {self.method})"
+        return self.record.describe(self.method)
 
     def key(self) -> str:
         """The settings exactly (for the sweep's fingerprint): the record's samples hashed."""

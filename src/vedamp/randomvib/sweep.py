@@ -5,7 +5,7 @@
 :func:`~vedamp.randomvib.random_response` and gives
 
 - ``rms_drift_1..P`` — RMS of each drift (storey, or the model's drift pairs), m
-  (only for ``P`` ≤ :data:`PER_DRIFT_LIMIT`);
+  (only for ``P`` ≤ :data:`vedamp.limits.PER_DRIFT_LIMIT`);
 - ``rms_drift_max`` — the largest of them, m;
 - ``expected_peak_drift_max`` — the largest expected peak drift, m;
 - ``rms_absolute_acceleration_max`` — the largest RMS absolute floor acceleration, m/s²;
@@ -18,13 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..limits import PER_DRIFT_LIMIT
+
 from .peaks import DEFAULT_DURATION
 from .spectra import GroundSpectrum
 
 __all__ = ["RandomColumns", "PER_DRIFT_LIMIT"]
 
-#: Most drifts that get a column each.
-PER_DRIFT_LIMIT = 50
 
 
 @dataclass(frozen=True)
