@@ -251,22 +251,24 @@ class Model:
         Notes
         -----
         A sparse structure's modes of an earlier call for at least ``count``
-        modes are reused (the lowest ``count`` of them).
+        modes, at least as accurate, are reused (the lowest ``count`` of them).
         """
         n = self.n
         count = n if count is None else int(count)
         if not 1 <= count <= n:
             raise InputError("lowest", f"must lie in 1..{n}, got {count}")
         key = count if self.structure.sparse else n
-        cached = next((c for k, c in self._undamped if k == key), None)
-        if cached is None and self.structure.sparse:
-            cached = next((c for k, c in sorted(self._undamped, key=lambda kc: kc[0]) if k >= key), None)
+        accuracy = float(tol) if tol > 0 else 0.0  # 0: machine precision, the most accurate
+        # the fewest cached modes that are at least as many and at least as accurate as asked
+        cached = next((c for k, a, c in sorted(self._undamped, key=lambda e: e[0])
+                       if k >= key and (a == 0.0 or 0.0 < accuracy and a <= accuracy)), None)
         if cached is None:
             if self.structure.sparse and count < n - 1:
                 cached = _lowest_sparse(self.structure.stiffness, self.structure.mass, count, stiffness_solve, tol)
             else:
                 cached = _all_undamped(self.structure.stiffness, self.structure.mass)
-            self._undamped.append((key, cached))
+                accuracy = 0.0
+            self._undamped.append((key, accuracy, cached))
         omega, phi = cached
         return omega[:count], phi[:, :count]
 
