@@ -42,8 +42,7 @@ Dense models take the same path with a dense Cholesky factor of ``K``.
 from __future__ import annotations
 
 import hashlib
-import os
-import sys
+import logging
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -150,8 +149,8 @@ class _Cached:
     undamped: dict = field(default_factory=dict)  # count -> (omega, phi) of a sparse structure
 
 
-#: Print each iteration's state to standard error (environment variable VEDAMP_TRACE_PROJECTION=1).
-TRACE = os.environ.get("VEDAMP_TRACE_PROJECTION") == "1"
+#: Each iteration's state, at DEBUG level (``logging.getLogger("vedamp.projected_modes")``).
+_log = logging.getLogger(__name__)
 
 #: ARPACK's tolerance for the undamped modes of the starting space.
 LANCZOS_TOL = 1e-12
@@ -333,9 +332,8 @@ def projection_modes(model, temperatures, options=None, lowest: int | None = Non
             failed = [b for b, br in enumerate(brs) if br.status == FAILED]
             open_ = rel > opt.tol
             result = (brs, pairs, X, rel)
-            if TRACE:
-                print(f"projection: T[{p}] dim {sub.dimension} local {Y.shape[1]} residuals {np.max(rel):.2e} "
-                      f"open {int(open_.sum())} failed {len(failed)}", file=sys.stderr)
+            _log.debug("projection: T[%d] dim %d local %d residuals %.2e open %d failed %d", p, sub.dimension,
+                       Y.shape[1], np.max(rel), int(open_.sum()), len(failed))
             if not open_.any() and not failed:
                 break
             # a pair whose residual no longer falls is at the rounding level of the full problem: stop there
