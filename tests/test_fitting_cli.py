@@ -183,3 +183,15 @@ def test_whole_process_runs_as_a_user_would():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "[materials.freq_user_raw]" in proc.stdout and "[[layers]]" in proc.stdout
+
+
+@needs_dma
+@pytest.mark.parametrize("args, option", [
+    (["--model", "K", "--reference-temperature", "1e4"], "--reference-temperature"),
+    (["--model", "K", "--area", "1e300", "--thickness", "0.01"], "--area"),
+    (["--model", "K", "--area", "0.01", "--thickness", "1e-300"], "--area"),
+    (["--model", "K", "--seed", "-1"], "--seed"),
+])
+def test_numbers_out_of_range_are_one_line(capsys, args, option):
+    status, out, err = run(capsys, "fit", DMA, *args)
+    assert status == 2 and option in err and err.count("\n") == 1 and "internal" not in err, err

@@ -94,3 +94,15 @@ def test_a_bad_record_is_one_line(capsys, paper, tmp_path):
     assert status == 2 and err.count("\n") == 1 and "bad.csv" in err, err
     status, out, err = run(capsys, "sweep", paper, "-T", "20", "--record", tmp_path / "missing.AT2")
     assert status == 2 and err.count("\n") == 1, err
+
+
+def test_never_overwrites_the_record_and_refuses_a_huge_quiet(capsys, paper, short_record):
+    before = short_record.read_bytes()
+    status, out, err = run(capsys, "sweep", paper, "-T", "20", "--record", short_record, "--output", short_record)
+    assert status == 2 and "--output" in err and err.count("\n") == 1, err
+    status, out, err = run(capsys, "sweep", paper, "-T", "20", "--record", short_record,
+                           "--plot", str(short_record) + ".png", "--output", short_record)
+    assert status == 2, err
+    assert short_record.read_bytes() == before
+    status, out, err = run(capsys, "sweep", paper, "-T", "20", "--record", short_record, "--record-extend", "1e9")
+    assert status == 2 and "--record-extend" in err and "too long" in err and err.count("\n") == 1, err

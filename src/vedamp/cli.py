@@ -445,9 +445,14 @@ def sweep(model, temperature, vary, fmt, output, resume, plot_path, workers, qui
         raise InputError("--resume", "needs --output FILE")
     temps = _temperatures(temperature)
     axes = _vary_axes(vary)
+    inputs = (model,) if record_path is None else (model, record_path)
     if output is not None:
-        check_output(output, "--output", protect=(model,))
+        check_output(output, "--output", protect=inputs)
     targets = _plot_targets(plot_path, model, output)
+    if targets is not None and record_path is not None:
+        from .files import check_plot_path
+
+        check_plot_path(plot_path, "--plot", protect=inputs)
     m = _load(model)
     _protect_data_files(m, output, plot_path)
     _check_temperatures(temps, m)
@@ -505,6 +510,10 @@ def _record_columns(model_path, path, units, scale, dt, extend, method, random_c
     if os.path.abspath(path) == os.path.abspath(model_path):
         raise InputError("--record", "is the model file")
     record = read_record_option(path, units, scale, dt)
+    try:
+        record.steps_with(extend)
+    except InputError as err:
+        raise InputError("--record-extend", err.message) from None
     columns = HistoryColumns(record, method, extend)
     if random_columns is None:
         return columns

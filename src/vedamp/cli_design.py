@@ -41,7 +41,7 @@ _OBJECTIVES_HELP = "peak_drift_frf|sum_of_drifts|damping_ratio|rms_drift|peak_dr
 @click.option("--plot", "plot_path", default=None, metavar="FILE",
               help="Save a figure of the objective against temperature, initial and optimum design (with "
                    "--pareto: also FILE's stem + _pareto, the front) (.png, .svg, .pdf).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the differential evolution.")
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True, help="Seed of the differential evolution.")
 @click.option("--quiet", "-q", is_flag=True, help="No warnings.")
 @spectrum_options(required=False)
 @record_options("the record of peak_drift_history.")
@@ -80,6 +80,12 @@ def design(model, vary, temperature, objective, aggregate, placement, pareto, wo
         _plot_targets(pareto_plot, model)
     m = _load(model)
     _protect_data_files(m, None, plot_path)
+    if record_path is not None:  # nor the record
+        from .files import check_plot_path
+
+        for path in (plot_path, pareto_plot):
+            if path is not None:
+                check_plot_path(path, "--plot", protect=(record_path,))
     temps = _check_temperatures(temps, m) or [m.temperature]
     if len(temps) > 1000:
         raise InputError("--temperature", f"{len(temps)} temperatures; a design takes at most 1000")

@@ -48,7 +48,7 @@ def _material_name(path: str) -> str:
 @click.option("--plot", "plot_path", default=None, metavar="FILE",
               help="Save master curves, shift factors and residuals (.png, .svg, .pdf).")
 @click.option("--name", default=None, metavar="NAME", help="Material name of the toml block (default: the file's).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the global stage (reproducible).")
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True, help="Seed of the global stage (reproducible).")
 def fit(data, model, branches, network, do_select, t0, shift, area, thickness, fmt, plot_path, name, seed):
     """Fit a fractional damper model and its WLF constants to test data.
 

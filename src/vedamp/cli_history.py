@@ -106,7 +106,10 @@ def history(model, record_path, units, scale, dt, temperature, extend, method, f
     else:
         text = "\n\n".join(r.table() for r in results) + "\n"
     if output is not None:
-        atomic_write(output, text, field="--output")
+        try:
+            atomic_write(output, text, field="--output")
+        except OSError as err:  # a folder that takes no new files (/proc), no space, ...
+            raise InputError("--output", f"cannot write {output} ({err.strerror or type(err).__name__})") from None
         click.echo(f"wrote {output}", err=True)
     elif text is not None:
         _out(text, nl=False)

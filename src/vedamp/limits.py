@@ -9,6 +9,7 @@ from __future__ import annotations
 
 __all__ = [
     "DENSE_CHECK_LIMIT",
+    "MAX_HISTORY_STEPS",
     "PER_DRIFT_LIMIT",
     "ALL_MODES_LIMIT",
     "DENSE_TERM_LIMIT",
@@ -31,6 +32,10 @@ __all__ = [
 #: Sparse matrices up to this many degrees of freedom are checked for definiteness by a dense
 #: Cholesky factorisation (exact and fast: 2000² doubles are 32 MB); larger ones by a sparse LDLᵀ.
 DENSE_CHECK_LIMIT = 2000
+
+#: Most output instants (record samples plus the quiet after it) of a time history: 50 million steps of
+#: the record's dt, far beyond any earthquake (El Centro has 5372).
+MAX_HISTORY_STEPS = 50_000_000
 
 #: A sweep's response columns (``--spectrum``, ``--record``) give each drift a column of its own up to this
 #: many drifts (above it, only the largest): a table a reader can still scan.

@@ -50,6 +50,11 @@ MAX_DATA_BYTES = 64 * 2**20
 SET_GAP = 0.5
 
 
+#: Frequencies (rad/s), moduli (Pa) and stiffnesses (N/m) the fit takes: its unknowns are bounded to
+#: 1e±140, and a model needs room on both sides of the data.
+SI_RANGE = (1e-100, 1e100)
+
+
 @dataclass(frozen=True)
 class ModulusData:
     """Storage and loss moduli measured at several frequencies and temperatures (SI units).
@@ -109,6 +114,10 @@ class ModulusData:
             raise InputError("area", "the data are a damper's stiffness (K_stor, K_loss) already; "
                                      "--area and --thickness turn a modulus (G or E) into a stiffness")
         f = area / thickness
+        k = np.concatenate([self.storage, self.loss]) * f
+        if not (np.all(k >= SI_RANGE[0]) and np.all(k <= SI_RANGE[1])):
+            raise InputError("area", f"A/h = {f:g} m makes stiffnesses of {np.min(k):g} … {np.max(k):g} N/m, outside "
+                                     f"{SI_RANGE[0]:g} … {SI_RANGE[1]:g}")
         return replace(self, storage=self.storage * f, loss=self.loss * f, kind="K", unit="N/m")
 
 
@@ -221,10 +230,14 @@ def parse_data(text: str, source: str = "data") -> ModulusData:
     temperature = values[:, col["T"]] + toff
     for name, arr in ((fname, omega), (f"{kind}_stor", storage), (f"{kind}_loss", loss)):
         bad = np.flatnonzero(arr <= 0)
+        what = "frequency" if name == fname else "modulus"
         if bad.size:
-            what = "frequency" if name == fname else "modulus"
             raise InputError(source, f"row {bad[0] + 3}, column {name}: the {what} must be positive, "
                                      f"got {values[bad[0], col[name]]:g}")
+        bad = np.flatnonzero((arr < SI_RANGE[0]) | (arr > SI_RANGE[1]))
+        if bad.size:
+            raise InputError(source, f"row {bad[0] + 3}, column {name}: the {what} {arr[bad[0]]:g} (SI) is outside "
+                                     f"{SI_RANGE[0]:g} … {SI_RANGE[1]:g}")
     if np.any(temperature <= -273.15):
         r = int(np.argmax(temperature <= -273.15))
         raise InputError(source, f"row {r + 3}, column T: {temperature[r]:g} °C is below absolute zero")

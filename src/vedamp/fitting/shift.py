@@ -143,6 +143,11 @@ class ShiftLaw:
         return ["-"] * self.size  # free shifts (none: no entries)
 
 
+#: How far (°C) the reference temperature may lie outside the data's temperatures: a WLF or Arrhenius
+#: law extrapolated further is no longer what the data say.
+REFERENCE_MARGIN = 100.0
+
+
 def shift_law(name: str, data, reference_temperature=None) -> ShiftLaw:
     """The shift law ``name`` on ``data``, with ``T0`` defaulting to the set temperature nearest the median.
 
@@ -153,7 +158,8 @@ def shift_law(name: str, data, reference_temperature=None) -> ShiftLaw:
     ------
     InputError
         Unknown law; a single temperature set (no shift can be fitted; ``none`` takes one);
-        ``T0`` not finite or at or below absolute zero.
+        ``T0`` not finite, at or below absolute zero, or more than
+        :data:`REFERENCE_MARGIN` outside the data's temperatures.
     """
     if name not in LAWS:
         raise InputError("shift", f"unknown shift law {name!r}; expected one of {', '.join(LAWS)}")
@@ -171,6 +177,10 @@ def shift_law(name: str, data, reference_temperature=None) -> ShiftLaw:
         raise InputError("reference_temperature", f"must be a finite temperature in °C, got {t0!r}")
     if t0 <= -_KELVIN:
         raise InputError("reference_temperature", f"{t0:g} °C is below absolute zero")
+    lo, hi = float(np.min(data.set_temperature)), float(np.max(data.set_temperature))
+    if not lo - REFERENCE_MARGIN <= t0 <= hi + REFERENCE_MARGIN:
+        raise InputError("reference_temperature", f"{t0:g} °C is more than {REFERENCE_MARGIN:g} °C outside the "
+                                                  f"data's temperatures ({lo:g} … {hi:g} °C)")
     if name == "free":
         k = int(np.argmin(np.abs(data.set_temperature - t0)))
         t0 = float(data.set_temperature[k])

@@ -88,6 +88,7 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
     if method not in METHODS:
         raise InputError("method", f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     extend = check_extend(extend)
+    record.steps_with(extend)  # the length refused before any work
     T = model.resolve_temperature(temperature)
     info = None
     if method == "fft":

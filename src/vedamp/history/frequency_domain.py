@@ -410,9 +410,7 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     T = model.resolve_temperature(temperature)
     dt = record.dt
     a = record.acceleration
-    n_out = a.size + int(math.ceil(extend / dt - 1e-9))  # samples of dt in [0, T_out]
-    if n_out > 50_000_000:
-        raise InputError("extend", f"{extend:g} s is too long ({n_out} steps)")
+    n_out = record.steps_with(extend)  # samples of dt in [0, T_out]
     padded = _fast_length(max(2 * n_out, 16))
     R, omega_top, peak_error = oversampling(model, dt, padded, oversample)
     n_fine = R * (n_out - 1) + 1

@@ -166,6 +166,22 @@ class GroundMotion:
         """Peak ground acceleration ``max |a_g|``, m/s² (that of the piecewise-linear record, at a sample)."""
         return float(np.max(np.abs(self.acceleration)))
 
+    def steps_with(self, extend: float) -> int:
+        """Output instants of the record followed by ``extend`` seconds of quiet, at its step.
+
+        Raises
+        ------
+        InputError
+            More than :data:`vedamp.limits.MAX_HISTORY_STEPS` (named ``extend``).
+        """
+        from ..limits import MAX_HISTORY_STEPS
+
+        n = self.npts + int(math.ceil(extend / self.dt - 1e-9))
+        if n > MAX_HISTORY_STEPS:
+            raise InputError("extend", f"{extend:g} s is too long ({n} steps of {self.dt:g} s; at most "
+                                       f"{MAX_HISTORY_STEPS})")
+        return n
+
     def describe(self, detail: str | None = None) -> str:
         """Its name and PGA in g (and ``detail``), for titles."""
         return f"{self.name} (PGA {self.pga / G:.3g} g{'' if detail is None else ', ' + detail})"
