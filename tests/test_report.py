@@ -536,3 +536,10 @@ def test_record_section_with_the_real_time_histories(paper_file, tmp_path, capsy
         assert entry["temperature"] == T
         np.testing.assert_allclose(entry["peak"]["drift"], expected["peak"]["drift"], rtol=1e-12)
         assert float(row[1]) == pytest.approx(max(expected["peak"]["drift"]), rel=5e-3)
+
+
+def test_a_design_file_nested_too_deep_is_one_line(paper_file, tmp_path, capsys):
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 100000)
+    code, _, err = run(["report", str(paper_file), "-o", str(tmp_path / "out"), "--design", str(deep)], capsys)
+    assert code == 2 and err.count("\n") == 1 and "--design" in err, err

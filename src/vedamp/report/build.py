@@ -323,6 +323,8 @@ def read_design(path) -> dict:
         doc = json.loads(text)
     except ValueError as err:
         raise InputError("--design", f"{path} is not JSON ({err.msg} at line {err.lineno})") from None
+    except RecursionError:
+        raise InputError("--design", f"{path} is nested too deep to be a design file") from None
     return check_design(doc)
 
 
