@@ -161,3 +161,9 @@ def test_an_objective_that_does_not_apply_is_a_mistake(capsys, tmp_path):
     status, out, err = run(capsys, "design", path, "--vary", "k0=1e2:1e5", "--objective", "peak_drift_frf",
                            "--pareto", "total_inertance", "--placement", "1")
     assert_one_line(status, out, err, "--pareto", "--placement")
+
+
+@pytest.mark.parametrize("vary", ["k0=-1e2:1e5", "k0=-1e5:-1e2"])
+def test_bounds_the_parameter_cannot_take_are_one_line(capsys, tid_file, vary):
+    status, out, err = run(capsys, "design", tid_file, "--vary", vary, "-T", "0,10", "--objective", "peak_drift_frf")
+    assert status == 2 and err.count("\n") == 1 and "--vary" in err and "LO" in err, err

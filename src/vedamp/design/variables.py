@@ -74,7 +74,8 @@ def parse_variable(model, text: str, option: str = "--vary") -> Variable:
     ------
     InputError
         Naming ``option``: not ``PATH=LO:HI``, bounds not finite or not
-        increasing, or a path that is no parameter of the model.
+        increasing, a bound the parameter cannot take, or a path that is no
+        parameter of the model.
     """
     from ..parameters import canonical_path
 
@@ -98,6 +99,13 @@ def parse_variable(model, text: str, option: str = "--vary") -> Variable:
 
     if np.ndim(parameter_value(model, path)) != 0:
         raise InputError(f"{option} {path}", "is a whole list: vary one entry (e.g. structure.stiffnesses[1])")
+    from ..parameters import with_parameter
+
+    for name, bound in (("LO", lo), ("HI", hi)):  # both ends must be models (a parameter's valid range is an interval)
+        try:
+            with_parameter(model, path, bound)
+        except InputError as err:
+            raise InputError(f"{option} {path}", f"{name} = {bound:g} is no valid value: {err.message}") from None
     return Variable(path, lo, hi, bool(lo > 0 and hi / lo >= 10.0))
 
 
