@@ -87,7 +87,8 @@ def main():
         omega = np.abs(s)
         gamma = -s.real / omega
         D = -omega[0] ** 2 * M + (1j * omega[0]) ** (p / q) * C + K
-        H = np.linalg.solve(D, -M @ np.r_[np.ones(n), np.zeros(N - n)])[:n]
+        # every DOF, the dampers' internal nodes too, moves with the ground: the load is −M·1 over all N
+        H = np.linalg.solve(D, -M @ np.ones(N))[:n]
         sm = np.sum(np.abs(np.diff(H, prepend=0)))
         out.append(",".join(repr(float(v)) for v in [T, *omega, *gamma, sm]))
     sys.stdout.write("\n".join(out) + "\n")
