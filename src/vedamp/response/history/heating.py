@@ -338,24 +338,13 @@ def _hstack(blocks, sparse):
 
 
 def _solver(A, sparse):
-    """A solver of ``A y = b`` (LAPACK's LU directly for dense ``A``: the steps are small and many)."""
-    if sparse:
-        import scipy.sparse.linalg as spla
+    """:func:`.newmark.step_solver` of ``A``, a singular ``A`` named as the self-heating step's."""
+    from .newmark import step_solver
 
-        try:
-            return spla.splu(A.tocsc()).solve
-        except RuntimeError as err:
-            raise ConvergenceError(f"the matrix of the self-heating step is singular ({err})") from None
-    from scipy.linalg import lapack
-
-    lu, piv, info = lapack.dgetrf(np.asarray(A, dtype=float))
-    if info != 0:
-        raise ConvergenceError("the matrix of the self-heating step is singular (a mechanism)")
-
-    def solve(b):
-        return lapack.dgetrs(lu, piv, b)[0]
-
-    return solve
+    try:
+        return step_solver(A, sparse)
+    except (RuntimeError, np.linalg.LinAlgError) as err:
+        raise ConvergenceError(f"the matrix of the self-heating step is singular ({err}): a mechanism") from None
 
 
 # -- one pad under an imposed deformation --------------------------------------------------------------------

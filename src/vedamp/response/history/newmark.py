@@ -379,17 +379,41 @@ def time_domain_system(model, temperature=None, step=None) -> TimeDomainSystem:
     )
 
 
-def _factorise(A, sparse: bool):
-    """A solver for ``A x = b`` from one factorisation."""
+def step_solver(A, sparse: bool):
+    """A solver ``b ↦ A⁻¹ b`` from one LU factorisation, for a time-stepping loop.
+
+    Parameters
+    ----------
+    A : ndarray or scipy.sparse matrix, shape (n, n)
+        The step matrix (real).
+    sparse : bool
+        SuperLU for a sparse ``A``; otherwise LAPACK's ``getrf``/``getrs`` directly (the solve runs once per
+        step, so without scipy's wrappers' argument checks).
+
+    Returns
+    -------
+    callable
+        ``solve(b)`` for a right-hand side of shape ``(n,)`` or ``(n, k)``.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        A dense ``A`` is exactly singular (a zero pivot); SuperLU's ``RuntimeError`` for a sparse one.
+    """
     if sparse:
         import scipy.sparse.linalg as spla
 
-        lu = spla.splu(A.tocsc())
-        return lu.solve
-    import scipy.linalg as sla
+        return spla.splu(A.tocsc()).solve
+    from scipy.linalg import lapack
 
-    lu = sla.lu_factor(A, check_finite=False)
-    return lambda b: sla.lu_solve(lu, b, check_finite=False)
+    lu, piv, info = lapack.dgetrf(np.asarray(A, dtype=float))
+    if info != 0:
+        raise np.linalg.LinAlgError(f"zero pivot {info}" if info > 0 else f"illegal argument {-info} to dgetrf")
+
+    def solve(b):
+        return lapack.dgetrs(lu, piv, b)[0]
+
+    return solve
 
 
 def _ground(ground_acceleration, dt, n_steps, substeps):
@@ -504,7 +528,7 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
         out_q, out_a, out_f = _dense_steps(sys, op, terms, ag, h, acc, mu0)
         return _checked(_raw(sys, ground, h, out_q, out_a, out_f))
     try:
-        solve = _factorise(op.A, sys.sparse)
+        solve = step_solver(op.A, sys.sparse)
     except (RuntimeError, ValueError, np.linalg.LinAlgError) as err:
         raise _singular(err) from None
 
