@@ -83,11 +83,17 @@ ops.algorithm("Linear", "-factorOnce")
 ops.integrator("Newmark", 0.5, 0.25)
 ops.analysis("Transient")
 peak = np.zeros(n)
+history = np.zeros((len(ag), n)) if len(sys.argv) > 4 else None  # every drift at every step, to a .npy file
 for step in range(1, len(ag)):
     if ops.analyze(1, dt) != 0:
         raise SystemExit(f"OpenSees failed at step {step}")
     u = np.array([ops.nodeDisp(i, 1) for i in range(1, n + 1)])
-    np.maximum(peak, np.abs(np.diff(u, prepend=0.0)), out=peak)
+    drift = np.diff(u, prepend=0.0)
+    np.maximum(peak, np.abs(drift), out=peak)
+    if history is not None:
+        history[step] = drift
+if history is not None:
+    np.save(sys.argv[4], history)
 print(json.dumps({"drift": peak.tolist()}))
 '''
 

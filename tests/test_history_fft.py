@@ -395,3 +395,42 @@ def test_peak_sample_is_the_first_largest_magnitude():
                 np.testing.assert_array_equal(peak, np.abs(y[k, np.arange(6)]))
     y = np.array([[1.0, -2.0], [-3.0, 2.0], [3.0, 0.5]])  # column 0: −3 before 3; column 1: −2 before 2
     assert refined_peak(y, False)[1].tolist() == [1, 0]
+
+
+def test_tall_lightly_damped_frame_longer_than_the_record(chopra):
+    """A 40-storey frame whose first period (7.1 s) is longer than the record (6 s), KsB dampers in the lowest
+    two storeys only (the upper modes almost undamped), 20 s of free vibration after it: the regime where too
+    little padding would wrap the free vibration back onto the window's start.  The FFT history against the
+    exact state space over the whole window; Newmark at the record's step is the one that is off, and it
+    converges to the exact response at second order as the step falls (its period error)."""
+    n, dampers = 40, 2
+    a = chopra.acceleration[:301]  # 6 s at 0.02 s
+    rec = GroundMotion.from_array(a, chopra.dt)
+    st = vedamp.shear_frame([5000.0] * n, [2.6e6] * n)
+    mat = vedamp.Material("deltane", vedamp.WLF(C1, C2, T0))
+    net = vedamp.make_model("KsB", **{**PAPER, "alpha": 1.0})
+    model = vedamp.Model(st, (vedamp.DamperGroup(net, [(i, i + 1) for i in range(dampers)], mat),))
+    first_period = 2 * math.pi / model.undamped_modes()[0][0]
+    assert first_period > rec.duration
+    extend = 20.0
+    res = time_history(model, rec, 20.0, extend=extend)
+    system = state_space(np.eye(n) * 5000.0, None, frame_K(2.6e6, n), np.ones(n),
+                         [("series", i, i + 1, PAPER["k0"], PAPER["c0"] * shift(20.0), PAPER["b1"])
+                          for i in range(dampers)])
+    tail = np.zeros(int(round(extend / rec.dt)))
+    R = res.info.oversampling
+    t, y = simulate(system, np.concatenate([a, tail]), rec.dt, R)
+    np.testing.assert_allclose(res.time, t, atol=1e-9)
+    drift = np.diff(np.column_stack([np.zeros(len(t)), y[:, :n]]), axis=1)
+    scale = np.abs(drift).max()
+    assert np.max(np.abs(res.drift - drift)) < 1e-6 * scale  # measured 1e-8
+    free = t > rec.duration + 10.0  # the free vibration long after the record: what a wrap-around would spoil
+    assert np.max(np.abs(res.drift[free] - drift[free])) < 1e-6 * scale
+    # Newmark (trapezoidal) at the record's step, a quarter and a sixteenth of it, on the record's samples
+    exact = drift[::R]
+    errors = []
+    for substeps in (1, 4, 16):
+        nm = time_history(model, rec, 20.0, method="newmark", substeps=substeps, extend=extend)
+        errors.append(np.linalg.norm(nm.drift[::substeps] - exact) / np.linalg.norm(exact))
+    assert errors[0] > 5e-2  # measured 11 %: the differences between FFT and Newmark are Newmark's
+    assert 12 < errors[1] / errors[2] < 20  # second order (16 in the limit; 6 from dt to dt/4, ω dt near 1)
