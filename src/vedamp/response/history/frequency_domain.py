@@ -99,7 +99,14 @@ Cost
 ----
 ``R N_p/2 + 1`` frequencies: dense models are solved in batches (one LU per
 frequency, ``numpy.linalg.solve``), sparse ones with one sparse LU
-(``scipy.sparse.linalg.splu``) per frequency, on the assembled operator.
+(``scipy.sparse.linalg.splu``) per frequency, on the assembled operator (a
+tridiagonal one by the elimination vectorised over the frequencies).  Above
+twice the highest undamped frequency ``H`` is smooth in ω: there it is
+interpolated between exact solves at Chebyshev nodes, panel by panel, where the
+nodes' Chebyshev coefficients show convergence to rounding
+(:mod:`vedamp.response.history.smooth_band`; :attr:`FFTInfo.interpolated`):
+on the 1000-storey frame under El Centro 29 265 of 32 401 frequencies, equal to
+the exact solves to 1e-15.
 """
 
 from __future__ import annotations
@@ -148,7 +155,7 @@ class FFTInfo:
     sigma : float
         Exponential window ``σ``, 1/s.
     frequencies : int
-        Number of frequencies ``H`` was solved at.
+        Number of frequencies of the grid (``H`` solved or interpolated there).
     omega_top : float
         Highest frequency resolved to the peak tolerance, rad/s.
     peak_error : float
@@ -157,6 +164,9 @@ class FFTInfo:
         Time spent assembling and solving ``D(s) H = −M r``.
     sparse : bool
         Whether sparse LU solves were used.
+    interpolated : int
+        Of the ``frequencies``, those where ``H`` was interpolated between exact solves (above twice the
+        highest undamped frequency, :mod:`vedamp.response.history.smooth_band`); the others were solved.
     """
 
     oversampling: int
@@ -167,6 +177,7 @@ class FFTInfo:
     peak_error: float
     solve_seconds: float
     sparse: bool
+    interpolated: int = 0
 
     #: The method's name (as ``time_history(method=...)``).
     method = "fft"
@@ -576,7 +587,11 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     prep = prepare_record(record, R, extend, padded)
     s, U, F, sigma = prep.s, prep.U, prep.frequencies, prep.sigma
     r = model.structure.ground_influence
-    H, sparse = _solve_H(model, s, T, transfer_rhs(model))
+    from .smooth_band import solve_on_grid
+
+    rhs = transfer_rhs(model)
+    H, sparse, band = solve_on_grid(lambda points: _solve_H(model, points, T, rhs), s, model.n,
+                                    _highest_frequency(model))
     solve_seconds = _time.perf_counter() - start
     t, u_t, invert = prep.time, prep.ground, prep.invert
 
@@ -644,7 +659,7 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
             histories.append(ElementHistory(labels, members, invert(Y), invert(Y * s[None, :])))
         histories = tuple(histories)
     raw = RawHistory(t, displacement, acceleration, u_t, deformation, force, "fft", velocity, histories)
-    info = FFTInfo(R, padded, sigma, F, omega_top, peak_error, solve_seconds, sparse)
+    info = FFTInfo(R, padded, sigma, F, omega_top, peak_error, solve_seconds, sparse, band.interpolated)
     return raw, info
 
 

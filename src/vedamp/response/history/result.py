@@ -369,8 +369,10 @@ class HistoryResult(Result):
             lines += self.self_heating.table_lines(self)
         info = self.info
         if info is not None and hasattr(info, "frequencies"):
+            smooth = getattr(info, "interpolated", 0)
             lines.append(f"Computed by FFT on a grid of dt/{info.oversampling}: {info.frequencies} frequencies "
-                         f"({'sparse' if info.sparse else 'dense'} solves, {info.solve_seconds:.3g} s), "
+                         f"({'sparse' if info.sparse else 'dense'} solves, {info.solve_seconds:.3g} s"
+                         + (f"; {smooth} of them interpolated between exact solves" if smooth else "") + "), "
                          f"padded to {info.padded} samples, window sigma = {info.sigma:.4g} 1/s")
         if info is not None and getattr(info, "method", "") == "newmark":
             how = ("substeps chosen by a Richardson estimate of the peaks' error, "

@@ -1,0 +1,61 @@
+"""The FFT grid's transfer function interpolated above the structure's frequencies against exact solves at every
+grid frequency (:mod:`vedamp.response.history.smooth_band`)."""
+
+import numpy as np
+import pytest
+
+import vedamp
+from vedamp.io.records import read_record, record_path
+from vedamp.response.history import frequency_domain as fd
+from vedamp.response.history import smooth_band
+
+
+def frame(n, network, storeys):
+    st = vedamp.shear_frame([5000.0] * n, [2.6e6] * n)
+    return vedamp.Model(st, (vedamp.DamperGroup(network, [(i, i + 1) for i in range(storeys)]),))
+
+
+def grid_and_exact(model):
+    rec = read_record(record_path("elcentro_chopra"))
+    padded = fd.padded_length(rec.steps_with(0.0))
+    R, _, _ = fd.oversampling(model, rec.dt, padded)
+    s = fd.prepare_record(rec, R, 0.0, padded).s
+    rhs = fd.transfer_rhs(model)
+
+    def solve(points):
+        return fd._solve_H(model, points, None, rhs)
+
+    return s, solve, solve(s)[0]
+
+
+def test_interpolated_band_is_the_exact_solve():
+    model = frame(40, vedamp.KsB(4e5, 4e4, 3000.0), 5)
+    s, solve, exact = grid_and_exact(model)
+    H, sparse, band = smooth_band.solve_on_grid(solve, s, model.n, fd.highest_frequency(model))
+    assert band.interpolated > 0.8 * len(s) and band.solved + band.interpolated == len(s)
+    assert band.nodes < 0.05 * len(s)
+    err = np.abs(H - exact).max(axis=1) / np.abs(exact).max(axis=1)
+    assert err.max() < 1e-12  # measured 1e-15
+
+
+def test_poles_above_the_structure_are_solved_exactly():
+    """Stiff, lightly damped dampers (k0 = 40 k) lift the frame's frequencies to 6.4 times the bare frame's:
+    resonances inside the band the interpolation would cover.  Those panels do not converge and are solved
+    at every grid frequency; the result is the exact one all the same."""
+    model = frame(5, vedamp.make_model("K", k0=40 * 2.6e6, c0=200.0, alpha=1.0), 5)
+    s, solve, exact = grid_and_exact(model)
+    start = smooth_band.START * fd.highest_frequency(model)
+    H, _, band = smooth_band.solve_on_grid(solve, s, model.n, fd.highest_frequency(model))
+    assert band.solved > np.count_nonzero(s.imag < start)  # some panel above the start fell back
+    err = np.abs(H - exact).max(axis=1) / np.abs(exact).max(axis=1)
+    assert err.max() < 1e-12
+
+
+@pytest.mark.parametrize("n", [16, 64])
+def test_barycentric_weights_reproduce_polynomials(n):
+    nodes = smooth_band._nodes(3.0, 7.0, n)
+    x = np.linspace(3.0, 7.0, 101)
+    W = smooth_band._barycentric(x, nodes)
+    coef = np.random.default_rng(1).standard_normal(n + 1)
+    p = np.polynomial.Chebyshev(coef, domain=[3.0, 7.0])
+    np.testing.assert_allclose(W @ p(nodes), p(x), atol=1e-12 * np.abs(coef).sum())
