@@ -31,11 +31,18 @@ def grid_and_exact(model):
 def test_interpolated_band_is_the_exact_solve():
     model = frame(40, vedamp.KsB(4e5, 4e4, 3000.0), 5)
     s, solve, exact = grid_and_exact(model)
-    H, sparse, band = smooth_band.solve_on_grid(solve, s, model.n, fd.highest_frequency(model))
+    grid, sparse = smooth_band.solve_on_grid(solve, s, model.n, fd.highest_frequency(model))
+    band = grid.band
+    H = grid.rows(0, model.n)
     assert band.interpolated > 0.8 * len(s) and band.solved + band.interpolated == len(s)
     assert band.nodes < 0.05 * len(s)
     err = np.abs(H - exact).max(axis=1) / np.abs(exact).max(axis=1)
     assert err.max() < 1e-12  # measured 1e-15
+    # blocks of rows, and projections (a damper's deformation, a sum of floors), as the FFT history takes them
+    np.testing.assert_array_equal(grid.rows(7, 19), H[7:19])
+    A = np.zeros((2, model.n))
+    A[0, 0], A[1, 3], A[1, 4] = 1.0, -1.0, 1.0
+    np.testing.assert_allclose(grid.left(A), A @ exact, rtol=0, atol=1e-12 * np.abs(A @ exact).max())
 
 
 def test_poles_above_the_structure_are_solved_exactly():
@@ -45,7 +52,8 @@ def test_poles_above_the_structure_are_solved_exactly():
     model = frame(5, vedamp.make_model("K", k0=40 * 2.6e6, c0=200.0, alpha=1.0), 5)
     s, solve, exact = grid_and_exact(model)
     start = smooth_band.START * fd.highest_frequency(model)
-    H, _, band = smooth_band.solve_on_grid(solve, s, model.n, fd.highest_frequency(model))
+    grid, _ = smooth_band.solve_on_grid(solve, s, model.n, fd.highest_frequency(model))
+    band, H = grid.band, grid.rows(0, model.n)
     assert band.solved > np.count_nonzero(s.imag < start)  # some panel above the start fell back
     err = np.abs(H - exact).max(axis=1) / np.abs(exact).max(axis=1)
     assert err.max() < 1e-12

@@ -590,8 +590,8 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     from .smooth_band import solve_on_grid
 
     rhs = transfer_rhs(model)
-    H, sparse, band = solve_on_grid(lambda points: _solve_H(model, points, T, rhs), s, model.n,
-                                    _highest_frequency(model))
+    # H(s) on the grid (a GridTransfer: taken by blocks of DOFs or projected, never formed whole)
+    H, sparse = solve_on_grid(lambda points: _solve_H(model, points, T, rhs), s, model.n, _highest_frequency(model))
     solve_seconds = _time.perf_counter() - start
     t, u_t, invert = prep.time, prep.ground, prep.invert
 
@@ -611,8 +611,9 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     work = np.empty((min(chunk, n), prep.length))
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
-        c = (H[lo:hi, -1] * s2[-1]).real + r[lo:hi]
-        X = np.multiply(H[lo:hi], U[None, :], out=spectra[:hi - lo])
+        X = H.rows(lo, hi, out=spectra[:hi - lo])
+        c = (X[:, -1] * s2[-1]).real + r[lo:hi]
+        X *= U[None, :]
         invert(X, out=displacement[:, lo:hi], work=work[:hi - lo])
         if velocity is not None:
             invert(X * s[None, :], out=velocity[:, lo:hi], work=work[:hi - lo])
@@ -645,7 +646,7 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
             B = net(s, shift)  # (F,)
             for lo in range(0, len(cols), chunk):
                 idx = cols[lo:lo + chunk]
-                Tf = (E[:, idx].T @ H) * B[None, :]  # force per unit ground acceleration, (k, F)
+                Tf = H.left(E[:, idx].T) * B[None, :]  # force per unit ground acceleration, (k, F)
                 force[:, idx] = prep.response(Tf, feedthrough=True)
     histories = None
     if elements:
@@ -654,12 +655,12 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
         histories = []
         for j, (net, shift, _) in enumerate(parts):
             labels, members, transfers = element_transfers(net, s, shift)
-            Xd = (E[:, [j]].T @ H)[0] * U  # the damper's deformation spectrum
+            Xd = H.left(E[:, [j]].T)[0] * U  # the damper's deformation spectrum
             Y = np.array([Te * Xd for Te in transfers])
             histories.append(ElementHistory(labels, members, invert(Y), invert(Y * s[None, :])))
         histories = tuple(histories)
     raw = RawHistory(t, displacement, acceleration, u_t, deformation, force, "fft", velocity, histories)
-    info = FFTInfo(R, padded, sigma, F, omega_top, peak_error, solve_seconds, sparse, band.interpolated)
+    info = FFTInfo(R, padded, sigma, F, omega_top, peak_error, solve_seconds, sparse, H.band.interpolated)
     return raw, info
 
 

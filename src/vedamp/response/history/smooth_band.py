@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SmoothBand", "solve_on_grid", "NODES", "TOLERANCE", "START"]
+__all__ = ["SmoothBand", "GridTransfer", "solve_on_grid", "NODES", "TOLERANCE", "START"]
 
 #: Chebyshev degree tried first on every panel (then twice it).
 NODES = 32
@@ -33,8 +33,6 @@ NODES = 32
 TOLERANCE = 1e-13
 #: The interpolated band starts at this multiple of the highest undamped frequency.
 START = 2.0
-#: Grid frequencies per product of the barycentric evaluation (bounds its temporaries).
-CHUNK = 2048
 
 
 @dataclass(frozen=True)
@@ -100,8 +98,61 @@ def _barycentric(x: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     return C / C.sum(axis=1, keepdims=True)
 
 
+class GridTransfer:
+    """``H`` (n, F) on the grid, held as segments of grid frequencies: solved ones (their values) and
+    interpolated ones (the node values and the barycentric matrix), never formed whole: the FFT history
+    takes it a block of DOFs at a time (:meth:`rows`) or projected (:meth:`left`).
+
+    Attributes
+    ----------
+    n, frequencies : int
+        The shape ``(n, F)``.
+    band : SmoothBand
+    """
+
+    def __init__(self, n: int, frequencies: int, segments, band: SmoothBand):
+        self.n, self.frequencies, self.band = int(n), int(frequencies), band
+        self._segments = segments  # [(first, stop, values (n, stop − first)) or (first, stop, (V, Wt))]
+        self._buffer = np.empty(0)
+
+    def _scratch(self, size: int) -> np.ndarray:
+        """A real buffer of at least ``size`` values, reused by every call (no fresh pages per block)."""
+        if self._buffer.size < size:
+            self._buffer = np.empty(size)
+        return self._buffer[:size]
+
+    def rows(self, lo: int, hi: int, out=None) -> np.ndarray:
+        """``H[lo:hi]``, shape (hi − lo, F), written into ``out`` (complex, C-contiguous) if given."""
+        k = hi - lo
+        if out is None:
+            out = np.empty((k, self.frequencies), dtype=complex)
+        for first, stop, data in self._segments:
+            if isinstance(data, tuple):
+                V, Wt = data
+                parts = np.concatenate([V[lo:hi].real, V[lo:hi].imag])  # (2k, K): one real product
+                tmp = self._scratch(2 * k * (stop - first)).reshape(2 * k, stop - first)
+                np.matmul(parts, Wt, out=tmp)
+                out[:, first:stop].real = tmp[:k]
+                out[:, first:stop].imag = tmp[k:]
+            else:
+                out[:, first:stop] = data[lo:hi]
+        return out
+
+    def left(self, A) -> np.ndarray:
+        """``A H`` for a (k, n) matrix ``A`` (dense or scipy.sparse), shape (k, F) complex."""
+        k = A.shape[0]
+        out = np.empty((k, self.frequencies), dtype=complex)
+        for first, stop, data in self._segments:
+            if isinstance(data, tuple):
+                V, Wt = data
+                out[:, first:stop] = np.asarray(A @ V) @ Wt
+            else:
+                out[:, first:stop] = np.asarray(A @ data)
+        return out
+
+
 def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
-    """``H`` at the grid points ``s`` (n, F), exact below ``START · omega_max`` and interpolated above.
+    """``H`` at the grid points ``s``, exact below ``START · omega_max`` and interpolated above.
 
     Parameters
     ----------
@@ -116,7 +167,7 @@ def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
 
     Returns
     -------
-    (ndarray, flag, SmoothBand)
+    (GridTransfer, flag)
     """
     s = np.asarray(s, dtype=complex)
     omega, sigma = s.imag, float(s[0].real)
@@ -142,21 +193,20 @@ def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
                 if _converged(v):
                     accepted.append((panels[i], _nodes(panels[i][0], panels[i][1], 2 * NODES), v))
     exact = np.ones(F, dtype=bool)
-    for (_, _, first_i, stop), _, _ in accepted:
-        exact[first_i:stop] = False
-    idx = np.flatnonzero(exact)
-    if idx.size == F:
-        H, flag = solve(s)
-        return H, flag, SmoothBand(F, 0, node_count)
-    H = np.empty((n, F), dtype=complex)
-    if idx.size:
-        H[:, idx], flag = solve(s[idx])
+    smooth = []
     for (_, _, first_i, stop), nodes, v in accepted:
-        parts = np.concatenate([v.real, v.imag])  # (2n, N + 1): one real product for both parts
-        for lo in range(first_i, stop, CHUNK):
-            hi = min(stop, lo + CHUNK)
-            out = parts @ _barycentric(omega[lo:hi], nodes).T
-            H[:, lo:hi].real = out[:n]
-            H[:, lo:hi].imag = out[n:]
-    interpolated = F - idx.size
-    return H, flag, SmoothBand(int(idx.size), int(interpolated), node_count)
+        exact[first_i:stop] = False
+        smooth.append((first_i, stop, (np.ascontiguousarray(v), np.ascontiguousarray(
+            _barycentric(omega[first_i:stop], nodes).T))))
+    idx = np.flatnonzero(exact)
+    segments = []
+    if idx.size:
+        H, flag = solve(s if idx.size == F else s[idx])
+        # runs of consecutive solved frequencies, each a view of the solution's columns
+        breaks = np.flatnonzero(np.diff(idx) > 1) + 1
+        at = 0
+        for run in np.split(idx, breaks):
+            segments.append((int(run[0]), int(run[-1]) + 1, H[:, at:at + run.size]))
+            at += run.size
+    segments = sorted(segments + smooth, key=lambda seg: seg[0])
+    return GridTransfer(n, F, segments, SmoothBand(int(idx.size), int(F - idx.size), node_count)), flag
