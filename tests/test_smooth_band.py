@@ -67,3 +67,10 @@ def test_barycentric_weights_reproduce_polynomials(n):
     coef = np.random.default_rng(1).standard_normal(n + 1)
     p = np.polynomial.Chebyshev(coef, domain=[3.0, 7.0])
     np.testing.assert_allclose(W @ p(nodes), p(x), atol=1e-12 * np.abs(coef).sum())
+
+
+def test_check_points_alone_refuse_an_unresolved_panel(monkeypatch):
+    """The second guard: with the coefficient test switched off, the exact solves between the nodes still
+    send the resonant panels to the exact solve."""
+    monkeypatch.setattr(smooth_band, "_converged", lambda values: True)
+    test_poles_above_the_structure_are_solved_exactly()

@@ -10,8 +10,9 @@ The band ``[2 ω_max, ω_top]`` is cut into panels ``[a, 2a]`` (the last one sho
 solved at the ``N + 1`` Chebyshev points of the second kind, ``N =`` :data:`NODES` (then twice as many, the
 first ones reused, if that is not enough), and evaluated at the grid's frequencies by the barycentric formula
 (one real matrix product per panel).  A panel is accepted when the last three Chebyshev coefficients of the
-node values are below :data:`TOLERANCE` times the largest (over the DOFs): for an analytic function the
-coefficients fall geometrically and bound the interpolation error.  A panel whose values do not converge (a
+node values are below :data:`TOLERANCE` times the largest (over the DOFs) — for an analytic function the
+coefficients fall geometrically and bound the interpolation error — and when the interpolant equals the
+exact solves at :data:`CHECKS` grid frequencies between the nodes to :data:`CHECK_TOLERANCE`.  A panel whose values do not converge (a
 damper's own resonance there, a stiff damper lifting the frequencies above ``ω_max``) is solved exactly at
 every grid frequency, as are the frequencies below the band and panels with few grid points.
 
@@ -33,6 +34,10 @@ NODES = 32
 TOLERANCE = 1e-13
 #: The interpolated band starts at this multiple of the highest undamped frequency.
 START = 2.0
+#: Grid frequencies of each panel solved exactly as well, to check the interpolant.
+CHECKS = 3
+#: Largest difference between the interpolant and the exact solves there, relative to their size.
+CHECK_TOLERANCE = 1e-11
 
 
 @dataclass(frozen=True)
@@ -80,6 +85,20 @@ def _converged(V: np.ndarray) -> bool:
     c = np.abs(np.fft.fft(np.concatenate([V, V[:, -2:0:-1]], axis=1), axis=1)[:, :N + 1]).max(axis=0)
     top = c.max()
     return bool(np.all(np.isfinite(c))) and (top == 0 or c[-3:].max() <= TOLERANCE * top)
+
+
+def _check_points(omega: np.ndarray, lo: float, hi: float, first: int, stop: int) -> np.ndarray:
+    """Grid indices of :data:`CHECKS` frequencies of a panel between its Chebyshev nodes (at angles a quarter
+    of a step off the nodes, where neither ``N`` nor ``2N`` nodes sit)."""
+    angles = np.pi * (np.arange(1, CHECKS + 1) * NODES // (CHECKS + 1) + 0.25) / NODES
+    at = np.searchsorted(omega[first:stop], 0.5 * (hi + lo) + 0.5 * (hi - lo) * np.cos(angles))
+    return first + np.clip(at, 0, stop - first - 1)
+
+
+def _matches(interpolated: np.ndarray, exact: np.ndarray) -> bool:
+    """Whether the interpolant equals the exact solves at the check points to :data:`CHECK_TOLERANCE`."""
+    scale = np.abs(exact).max()
+    return bool(np.all(np.isfinite(interpolated))) and np.abs(interpolated - exact).max() <= CHECK_TOLERANCE * scale
 
 
 def _barycentric(x: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -176,12 +195,18 @@ def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
     accepted = []
     node_count = 0
     flag = None
-    if panels:  # every panel's first nodes in one call, then the doubled ones for those not converged
+    if panels:  # every panel's first nodes and checks in one call, then the doubled nodes where needed
         first = [_nodes(lo, hi, NODES) for lo, hi, _, _ in panels]
-        V, flag = solve(sigma + 1j * np.concatenate(first))
+        checks = [_check_points(omega, *panel) for panel in panels]
+        V, flag = solve(sigma + 1j * np.concatenate(first + [omega[c] for c in checks]))
         node_count += V.shape[1]
-        values = np.split(V, len(panels), axis=1)
-        retry = [i for i, v in enumerate(values) if not _converged(v)]
+        values = np.split(V[:, :len(panels) * (NODES + 1)], len(panels), axis=1)
+        checked = np.split(V[:, len(panels) * (NODES + 1):], len(panels), axis=1)
+
+        def good(i, nodes, v):
+            return _converged(v) and _matches(_barycentric(omega[checks[i]], nodes) @ v.T, checked[i].T)
+
+        retry = [i for i, v in enumerate(values) if not good(i, first[i], v)]
         accepted = [(panels[i], first[i], values[i]) for i in range(len(panels)) if i not in retry]
         if retry:
             odd = [_nodes(panels[i][0], panels[i][1], 2 * NODES)[1::2] for i in retry]
@@ -190,8 +215,9 @@ def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
             for i, w in zip(retry, np.split(W, len(retry), axis=1)):
                 v = np.empty((n, 2 * NODES + 1), dtype=complex)
                 v[:, ::2], v[:, 1::2] = values[i], w
-                if _converged(v):
-                    accepted.append((panels[i], _nodes(panels[i][0], panels[i][1], 2 * NODES), v))
+                nodes = _nodes(panels[i][0], panels[i][1], 2 * NODES)
+                if good(i, nodes, v):
+                    accepted.append((panels[i], nodes, v))
     exact = np.ones(F, dtype=bool)
     smooth = []
     for (_, _, first_i, stop), nodes, v in accepted:
