@@ -51,7 +51,7 @@ class SmoothBand:
     interpolated : int
         Grid frequencies interpolated between exact solves.
     nodes : int
-        The exact solves at Chebyshev nodes (not on the grid).
+        The exact solves for the interpolation: at Chebyshev nodes and at the check frequencies.
     """
 
     solved: int
