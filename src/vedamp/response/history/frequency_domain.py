@@ -66,7 +66,8 @@ frequency ω sampled at step ``h`` has its largest sample within
 (above it the response has hardly any content, except the input fed
 through, whose peaks are at samples).  ``R`` is capped so that ``H`` on the
 grid fits in :data:`H_BUDGET_BYTES` and its solves take about
-:data:`SOLVE_BUDGET_SECONDS` at most (a cost model from the sizes); the result says when the cap was hit
+:data:`SOLVE_BUDGET_SECONDS` at most (a cost model from the sizes; only the frequencies solved exactly
+count, see "Cost" below); the result says when the cap was hit
 (:attr:`FFTInfo.peak_error`).  Displacements, drifts and damper deformations
 (smooth in time) have their peaks refined further by the parabola through the
 largest grid value and its neighbours (:meth:`HistoryResult._peak
@@ -214,9 +215,15 @@ def _highest_frequency(model) -> float:
     return float(np.sqrt(np.max(rows / np.where(diag > 0, diag, np.inf))))
 
 
-def oversampling(model, dt: float, padded: int, requested: int | None = None):
-    """``(R, ω_top, peak error bound)`` for a record of step ``dt`` padded to ``padded`` samples."""
-    omega_top = min(1.25 * _highest_frequency(model), math.pi / dt)
+def oversampling(model, dt: float, padded: int, requested: int | None = None, interpolated: bool = False):
+    """``(R, ω_top, peak error bound)`` for a record of step ``dt`` padded to ``padded`` samples.
+
+    With ``interpolated`` (as :func:`fft_response` solves, :mod:`~vedamp.response.history.smooth_band`) the
+    solve-time cap counts only the frequencies solved exactly: those below ``START · ω_max`` and the panels'
+    node and check solves, whatever ``R``; else every frequency of the ``R`` bands (as ``transfer`` solves).
+    """
+    highest = _highest_frequency(model)
+    omega_top = min(1.25 * highest, math.pi / dt)
     need = max(1, math.ceil(omega_top * dt / math.sqrt(8.0 * PEAK_TOLERANCE)))
     if requested is not None:
         R = int(requested)
@@ -224,7 +231,15 @@ def oversampling(model, dt: float, padded: int, requested: int | None = None):
             raise InputError("oversample", f"must be an integer 1..{MAX_OVERSAMPLING}, got {requested!r}")
     else:
         per_band = 16 * (padded // 2 + 1) * model.n
-        by_time = int(SOLVE_BUDGET_SECONDS // max((padded // 2 + 1) * _seconds_per_solve(model), 1e-300))
+        per_solve = max(_seconds_per_solve(model), 1e-300)
+        if interpolated:
+            from .smooth_band import solved_estimate
+
+            by_time = next((R for R in range(MAX_OVERSAMPLING, 0, -1)
+                            if solved_estimate(R * (padded // 2) + 1, 2 * math.pi / (padded * dt), highest)
+                            * per_solve <= SOLVE_BUDGET_SECONDS), 1)
+        else:
+            by_time = int(SOLVE_BUDGET_SECONDS // ((padded // 2 + 1) * per_solve))
         R = max(1, min(need, MAX_OVERSAMPLING, H_BUDGET_BYTES // max(per_band, 1), by_time))
     return R, omega_top, (omega_top * dt / R) ** 2 / 8.0
 
@@ -574,7 +589,7 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
     dt = record.dt
     n_out = record.steps_with(extend)  # samples of dt in [0, T_out]
     padded = padded_length(n_out)
-    R, omega_top, peak_error = oversampling(model, dt, padded, oversample)
+    R, omega_top, peak_error = oversampling(model, dt, padded, oversample, interpolated=True)
     n_fine = R * (n_out - 1) + 1
     p = sum(len(g.placements) for g in model.dampers)
     need = 16 * model.n * (R * padded // 2 + 1) + 8 * n_fine * (3 * model.n + 2 * p)

@@ -7,8 +7,8 @@ frame under El Centro 29 000 of its 32 400 frequencies lie above twice the highe
 ``ω_max``) are far away, so a polynomial in ω reproduces it to rounding from a few exact solves.
 
 The band ``[2 ω_max, ω_top]`` is cut into panels ``[a, 2a]`` (the last one shorter); on each, ``H`` is
-solved at the ``N + 1`` Chebyshev points of the second kind, ``N =`` :data:`NODES` (then twice as many, the
-first ones reused, if that is not enough), and evaluated at the grid's frequencies by the barycentric formula
+solved at the ``N + 1`` Chebyshev points of the second kind, ``N =`` :data:`NODES` (then twice and four
+times as many, the former ones reused, if that is not enough), and evaluated at the grid's frequencies by the barycentric formula
 (one real matrix product per panel).  A panel is accepted when the last three Chebyshev coefficients of the
 node values are below :data:`TOLERANCE` times the largest (over the DOFs) — for an analytic function the
 coefficients fall geometrically and bound the interpolation error — and when the interpolant equals the
@@ -17,19 +17,22 @@ damper's own resonance there, a stiff damper lifting the frequencies above ``ω_
 every grid frequency, as are the frequencies below the band and panels with few grid points.
 
 On the 1000-storey frame the interpolated ``H`` equals the exact solve at every grid frequency to 1e-15 of
-its size (33 nodes per panel; 16 nodes already give 7e-11).
+its size (17 nodes on the upper panels, 33 on the lower ones, where 17 give 7e-11).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SmoothBand", "GridTransfer", "solve_on_grid", "NODES", "TOLERANCE", "START"]
+__all__ = ["SmoothBand", "GridTransfer", "solve_on_grid", "solved_estimate", "NODES", "TOLERANCE", "START"]
 
-#: Chebyshev degree tried first on every panel (then twice it).
-NODES = 32
+#: Chebyshev degree tried first on every panel (then doubled up to :data:`MOST_NODES`).
+NODES = 16
+#: Highest Chebyshev degree tried.
+MOST_NODES = 64
 #: Largest relative size of the last three Chebyshev coefficients of an accepted panel.
 TOLERANCE = 1e-13
 #: The interpolated band starts at this multiple of the highest undamped frequency.
@@ -87,10 +90,23 @@ def _converged(V: np.ndarray) -> bool:
     return bool(np.all(np.isfinite(c))) and (top == 0 or c[-3:].max() <= TOLERANCE * top)
 
 
+def solved_estimate(frequencies: int, step: float, omega_max: float) -> int:
+    """How many exact solves :func:`solve_on_grid` takes on a grid of ``frequencies`` points ``m · step``
+    (rad/s) when every panel converges at the first nodes: the frequencies below ``START · omega_max`` and
+    the nodes and checks of each panel (the panels' count is about ``log2`` of the band's ratio)."""
+    top = (frequencies - 1) * step
+    start = START * omega_max
+    if top <= start:
+        return int(frequencies)
+    below = int(start // step) + 1
+    panels = math.ceil(math.log2(top / start))
+    return min(int(frequencies), below + panels * (NODES + 1 + CHECKS))
+
+
 def _check_points(omega: np.ndarray, lo: float, hi: float, first: int, stop: int) -> np.ndarray:
-    """Grid indices of :data:`CHECKS` frequencies of a panel between its Chebyshev nodes (at angles a quarter
-    of a step off the nodes, where neither ``N`` nor ``2N`` nodes sit)."""
-    angles = np.pi * (np.arange(1, CHECKS + 1) * NODES // (CHECKS + 1) + 0.25) / NODES
+    """Grid indices of :data:`CHECKS` frequencies of a panel between its Chebyshev nodes (at angles a third of
+    a step off the first nodes, where no doubled nodes sit either)."""
+    angles = np.pi * (np.arange(1, CHECKS + 1) * NODES // (CHECKS + 1) + 1.0 / 3.0) / NODES
     at = np.searchsorted(omega[first:stop], 0.5 * (hi + lo) + 0.5 * (hi - lo) * np.cos(angles))
     return first + np.clip(at, 0, stop - first - 1)
 
@@ -191,7 +207,7 @@ def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
     s = np.asarray(s, dtype=complex)
     omega, sigma = s.imag, float(s[0].real)
     F = len(s)
-    panels = [p for p in _panels(omega, START * omega_max) if p[3] - p[2] > 4 * (NODES + 1)]
+    panels = [p for p in _panels(omega, START * omega_max) if p[3] - p[2] > 2 * (MOST_NODES + 1)]
     accepted = []
     node_count = 0
     flag = None
@@ -208,16 +224,22 @@ def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
 
         retry = [i for i, v in enumerate(values) if not good(i, first[i], v)]
         accepted = [(panels[i], first[i], values[i]) for i in range(len(panels)) if i not in retry]
-        if retry:
-            odd = [_nodes(panels[i][0], panels[i][1], 2 * NODES)[1::2] for i in retry]
+        N = NODES
+        while retry and N < MOST_NODES:  # the nodes doubled, the former ones reused (every other node)
+            odd = [_nodes(panels[i][0], panels[i][1], 2 * N)[1::2] for i in retry]
             W, _ = solve(sigma + 1j * np.concatenate(odd))
             node_count += W.shape[1]
+            again = []
             for i, w in zip(retry, np.split(W, len(retry), axis=1)):
-                v = np.empty((n, 2 * NODES + 1), dtype=complex)
+                v = np.empty((n, 2 * N + 1), dtype=complex)
                 v[:, ::2], v[:, 1::2] = values[i], w
-                nodes = _nodes(panels[i][0], panels[i][1], 2 * NODES)
+                values[i] = v
+                nodes = _nodes(panels[i][0], panels[i][1], 2 * N)
                 if good(i, nodes, v):
                     accepted.append((panels[i], nodes, v))
+                else:
+                    again.append(i)
+            retry, N = again, 2 * N
     exact = np.ones(F, dtype=bool)
     smooth = []
     for (_, _, first_i, stop), nodes, v in accepted:
