@@ -74,3 +74,17 @@ def test_check_points_alone_refuse_an_unresolved_panel(monkeypatch):
     send the resonant panels to the exact solve."""
     monkeypatch.setattr(smooth_band, "_converged", lambda values: True)
     test_poles_above_the_structure_are_solved_exactly()
+
+
+def test_oversampling_counts_only_the_solved_frequencies():
+    """A 100-storey dense frame: solving every frequency of R bands by dense LU would exceed the solve budget
+    beyond R = 1 or 2 (the peaks of accelerations then off by up to 4 %); with the band interpolated the solves
+    are those below 2 ω_max whatever R, and the oversampling the peak tolerance asks for is taken."""
+    model = frame(100, vedamp.KsB(4e5, 4e4, 3000.0), 5)
+    assert not model.sparse
+    rec = read_record(record_path("elcentro_chopra"))
+    padded = fd.padded_length(rec.steps_with(0.0))
+    full, _, _ = fd.oversampling(model, rec.dt, padded)
+    R, omega_top, bound = fd.oversampling(model, rec.dt, padded, interpolated=True)
+    assert full < R
+    assert R == int(np.ceil(omega_top * rec.dt / np.sqrt(8 * fd.PEAK_TOLERANCE))) and bound <= fd.PEAK_TOLERANCE
