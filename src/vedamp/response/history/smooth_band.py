@@ -6,7 +6,7 @@ frame under El Centro 29 000 of its 32 400 frequencies lie above twice the highe
 ``ω_max``.  There ``H`` is an analytic function of ω whose singularities (the damped poles, below about
 ``ω_max``) are far away, so a polynomial in ω reproduces it to rounding from a few exact solves.
 
-The band ``[2 ω_max, ω_top]`` is cut into panels ``[a, 2a]`` (the last one shorter); on each, ``H`` is
+The band ``[2 ω_max, ω_top]`` is cut into panels ``[a, √2 a]`` (the last one shorter); on each, ``H`` is
 solved at the ``N + 1`` Chebyshev points of the second kind, ``N =`` :data:`NODES` (then twice and four
 times as many, the former ones reused, if that is not enough), and evaluated at the grid's frequencies by the barycentric formula
 (one real matrix product per panel).  A panel is accepted when the last three Chebyshev coefficients of the
@@ -17,7 +17,7 @@ damper's own resonance there, a stiff damper lifting the frequencies above ``ω_
 every grid frequency, as are the frequencies below the band and panels with few grid points.
 
 On the 1000-storey frame the interpolated ``H`` equals the exact solve at every grid frequency to 1e-15 of
-its size (17 nodes on the upper panels, 33 on the lower ones, where 17 give 7e-11).
+its size (17 nodes on every panel but the lowest, which takes 33).
 """
 
 from __future__ import annotations
@@ -37,6 +37,9 @@ MOST_NODES = 64
 TOLERANCE = 1e-13
 #: The interpolated band starts at this multiple of the highest undamped frequency.
 START = 2.0
+#: Each panel ``[a, RATIO · a]`` (√2: 17 nodes suffice on all but the lowest panel, against 33 on ``[a, 2a]``;
+#: the products that evaluate the interpolant cost in proportion to the nodes).
+RATIO = math.sqrt(2.0)
 #: Grid frequencies of each panel solved exactly as well, to check the interpolant.
 CHECKS = 3
 #: Largest difference between the interpolant and the exact solves there, relative to their size.
@@ -63,13 +66,13 @@ class SmoothBand:
 
 
 def _panels(omega: np.ndarray, start: float):
-    """``[(lo, hi, first, stop)]``: panels ``[a, 2a]`` from ``start`` to the grid's top and the grid indices
+    """``[(lo, hi, first, stop)]``: panels ``[a, RATIO a]`` from ``start`` to the grid's top and the grid indices
     ``first:stop`` inside each (the grid ascending)."""
     top = float(omega[-1])
     out = []
     a = float(start)
     while a < top:
-        b = min(2.0 * a, top)
+        b = min(RATIO * a, top)
         first, stop = np.searchsorted(omega, [a, b], side="left")
         stop = len(omega) if b >= top else int(stop)
         out.append((a, b, int(first), stop))
@@ -99,7 +102,7 @@ def solved_estimate(frequencies: int, step: float, omega_max: float) -> int:
     if top <= start:
         return int(frequencies)
     below = int(start // step) + 1
-    panels = math.ceil(math.log2(top / start))
+    panels = math.ceil(math.log(top / start) / math.log(RATIO))
     return min(int(frequencies), below + panels * (NODES + 1 + CHECKS))
 
 
