@@ -299,6 +299,21 @@ class _Banded:
         self._real = not np.any(term_bands.imag)
         flat = term_bands.reshape(len(term_bands), -1)
         self._flat = np.ascontiguousarray(flat.real if self._real else flat)
+        self._row_scale = None  # (n, terms): each term's row sums |A_t| (tridiagonal), formed on first use
+
+    def row_scale(self, coef) -> np.ndarray:
+        """``Σ_t |coef_t| Σ_j |A_t[i, j]|`` of a tridiagonal block (``coef`` by term, (terms, B)): shape (n, B).
+
+        The scale at which the block's bands are formed (their rounding is ε times it), an upper bound of the
+        rows' sums ``Σ_j |A[i, j]|``; one small real product.
+        """
+        if self._row_scale is None:
+            a = np.abs(self.term_bands)  # (terms, 3, n): super, main, sub
+            rows = a[:, 1].copy()
+            rows[:, :-1] += a[:, 0, 1:]  # A[i, i + 1] = ab[0, i + 1]
+            rows[:, 1:] += a[:, 2, :-1]  # A[i, i − 1] = ab[2, i − 1]
+            self._row_scale = np.ascontiguousarray(rows.T)
+        return self._row_scale @ np.abs(np.asarray(coef))
 
     @classmethod
     def of(cls, op, tridiagonal_from: int | None = None):
@@ -383,7 +398,8 @@ class _Banded:
         """``D⁻¹ rhs`` at a block of points: ``coef`` by term (terms, B), ``rhs`` (B, n[, k]) -> (values, ok)."""
         if self.lower == 1 and self.upper == 1:  # row-first bands (3, n, B): contiguous rows of points
             ab = self.bands(coef, by_unknown=True)
-            x, ok = _tridiagonal_rows(ab[2, :-1], ab[1], ab[0, 1:], np.moveaxis(rhs, 1, 0))
+            x, ok = _tridiagonal_rows(ab[2, :-1], ab[1], ab[0, 1:], np.moveaxis(rhs, 1, 0),
+                                      scale=self.row_scale(coef))
             return np.moveaxis(x, 0, 1), ok
         ab = self.bands(coef)
         import scipy.linalg
@@ -423,9 +439,15 @@ def tridiagonal_solve(sub, diag, sup, rhs):
     return np.ascontiguousarray(np.moveaxis(x, 0, 1)), ok
 
 
-def _tridiagonal_rows(dl, d, du, rhs):
+def _tridiagonal_rows(dl, d, du, rhs, scale=None):
     """:func:`tridiagonal_solve` on arrays stored row-first: ``dl, du`` (n − 1, B), ``d`` (n, B), ``rhs``
     (n, B[, k]) -> ``(x`` (n, B[, k]), ``ok`` (B,)); ``d`` is overwritten when ``rhs`` has several columns.
+
+    ``scale`` (n, B), optional: the rows' scale the growth is measured against, at least their sums
+    ``Σ_j |A[i, j]|`` — the banded path passes ``Σ_t |f_t| Σ_j |A_t[i, j]|``, the scale at which the bands were
+    formed from the terms (their rounding, ε times it, is already in the data: an elimination whose
+    ``|L||U|`` stays within :data:`TRIDIAGONAL_GROWTH` of it adds a backward error of the same order).  Without
+    it the row sums of ``|A|`` themselves.
 
     Row-first storage makes every step work on contiguous rows of ``B`` values.  Measured (one BLAS thread,
     in one run; 2 000 points): at 1 005 DOFs the elimination with interchanges vectorised over the points
@@ -440,7 +462,7 @@ def _tridiagonal_rows(dl, d, du, rhs):
             a_d = d.copy()
             # right-hand sides stored (n, k, B): each step's update is contiguous rows of B values (as (n, B, k)
             # it strides by k; the same operations, so the same values)
-            b = np.array(np.moveaxis(rhs, 2, 1), dtype=complex)
+            b = np.array(np.moveaxis(rhs, 2, 1), dtype=complex, order="C")
             for i in range(n - 1):
                 np.divide(dl[i], d[i], out=L[i])
                 d[i + 1] -= L[i] * du[i]
@@ -466,12 +488,16 @@ def _tridiagonal_rows(dl, d, du, rhs):
         finite = np.all(np.isfinite(b), axis=(0, 1) if vec else 0)  # per system (on the contiguous storage)
         if vec:
             b = np.moveaxis(b, 1, 2)  # (n, B, k)
-        # |z| as |Re z| + |Im z| (as LAPACK's pivoting; within √2 of the modulus, and no square roots)
-        size = _abs1(a_d)
-        size[1:] += _abs1(a_dl)
-        size[:-1] += _abs1(a_du)
+        # |z| as |Re z| + |Im z| (as LAPACK's pivoting; within √2 of the modulus, and no square roots); the
+        # diagonal of |L||U| is |d_i| + |l_{i−1} u_{i−1}| (its other entries are those of |A|)
+        if scale is None:
+            size = _abs1(a_d)
+            size[1:] += _abs1(a_dl)
+            size[:-1] += _abs1(a_du)
+        else:
+            size = scale
         grown = _abs1(piv)
-        grown[1:] += _abs1(L) * _abs1(du)
+        grown[1:] += _abs1(L * du)
         growth = np.max(grown / size, axis=0) if n else np.zeros(B)
     redo = ~(growth <= TRIDIAGONAL_GROWTH) | ~finite
     ok = np.ones(B, dtype=bool)
