@@ -451,6 +451,13 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
         """``A`` of the modes ``k0 … k1 − 1``, shape (k1 − k0, C)."""
         return A_all[k0:k1]
 
+    # the pole parts 2 Re[P A] (P = z^m/(ω − z) and its mirrors) as one real product P.view(float) @ A2 of the
+    # interleaved (Re P, Im P) columns with A2[k] = (2 Re A_k, −2 Im A_k)
+    A2 = np.empty((K, 2, C))
+    A2[:, 0], A2[:, 1] = 2.0 * A_all.real, -2.0 * A_all.imag
+    powers = np.stack([z ** m for m in range(3)]) if K else np.zeros((3, 0), dtype=complex)
+    mirror_powers = np.stack([(-z) ** m for m in range(3)]) if K else np.zeros((3, 0), dtype=complex)
+
     def fn_real(w, raw=None, subtract=True):
         G = transfer(1j * w)
         g2 = (G.real ** 2 + G.imag ** 2) * spectrum(w)[:, None]
@@ -460,23 +467,27 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
         if not K or not subtract:
             return out
         win = np.searchsorted(window_edges, w, side="right") - 1
-        for j in np.unique(win):
+        order = np.argsort(win, kind="stable")
+        present, starts = np.unique(win[order], return_index=True)
+        stops = np.append(starts[1:], len(w))
+        by_moment = out.reshape(len(w), 3, C)
+        for j, lo, hi in zip(present, starts, stops):
             if j < 0 or j >= nw:
                 continue
             k0, k1 = int(first[j]), int(last[j])
             if k1 <= k0:
                 continue
-            rows = np.flatnonzero(win == j)
-            A = residues(k0, k1)
-            zk = z[None, k0:k1]
-            R = 1.0 / (w[rows, None] - zk)
-            if mirror[j]:
-                Rbar = -1.0 / (w[rows, None] + zk)
-            for m in range(3):
-                Rm = R * zk ** m
-                if mirror[j]:  # f is even: poles at −z (residue −A) and −z̄ too
-                    Rm = Rm + Rbar * (-zk) ** m
-                out[rows, m * C:(m + 1) * C] -= 2.0 * (Rm @ A).real
+            rows = order[lo:hi]
+            if rows[-1] - rows[0] == hi - lo - 1:  # contiguous (a first pass): a view
+                rows = slice(int(rows[0]), int(rows[-1]) + 1)
+            wr = w[rows, None]
+            R = 1.0 / (wr - z[None, k0:k1])
+            P = R[None] * powers[:, None, k0:k1]  # (3, rows, modes)
+            if mirror[j]:  # f is even: poles at −z (residue −A) and −z̄ too
+                P += (-1.0 / (wr + z[None, k0:k1]))[None] * mirror_powers[:, None, k0:k1]
+            r = P.shape[1]
+            parts = P.reshape(3 * r, k1 - k0).view(float) @ A2[k0:k1].reshape(2 * (k1 - k0), C)
+            by_moment[rows] -= parts.reshape(3, r, C).transpose(1, 0, 2)
         return out
 
     # the exact integrals of the subtracted pole parts over their windows
