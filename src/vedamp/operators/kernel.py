@@ -318,12 +318,18 @@ class _Banded:
     @classmethod
     def of(cls, op, tridiagonal_from: int | None = None):
         """The banded form of ``op``, or None when its band is too wide (or, dense, the operator smaller than
-        ``tridiagonal_from``, :data:`BANDED_DENSE_ABOVE` by default)."""
-        if op.sparse:
-            return cls._of_sparse(op)
-        if op.size < (BANDED_DENSE_ABOVE if tridiagonal_from is None else tridiagonal_from):
+        ``tridiagonal_from``, :data:`BANDED_DENSE_ABOVE` by default).
+
+        The form is found once per operator (kept on it: its terms are fixed), so that a caller solving the
+        same operator in several calls does not scan its matrices each time.
+        """
+        if not op.sparse and op.size < (BANDED_DENSE_ABOVE if tridiagonal_from is None else tridiagonal_from):
             return None
-        return cls._of_dense(op)
+        cache = op.__dict__.setdefault("_banded_form", {})
+        key = MAX_BAND if op.sparse else "dense"  # a sparse operator's form depends on the widest band taken
+        if key not in cache:
+            cache[key] = cls._of_sparse(op) if op.sparse else cls._of_dense(op)
+        return cache[key]
 
     @classmethod
     def _of_sparse(cls, op):

@@ -107,7 +107,33 @@ def _solve(model, w, T, r):
     return _solve_s(model, 1j * np.asarray(w, dtype=float), T, r, real=True)
 
 
-def _solve_s(model, s, T, r, real=False):
+@dataclass(frozen=True)
+class _Prepared:
+    """What the point solves of :func:`_solve_s` share at one temperature: the operator, the terms other
+    than the mass term and their products with ``r`` (``A_k r``), and ``M r``."""
+
+    op: object
+    others: list
+    Ar: np.ndarray
+    Mr: np.ndarray
+    problems: np.ndarray | None = None
+
+
+def _prepare(model, T, r, s=None) -> _Prepared:
+    """The operator of ``model`` at ``T`` (°C or None) and the products with ``r`` :func:`_solve_s` needs: once
+    for all the calls of an analysis at one temperature (the operator's banded form is then found once too).
+    With points ``s``, ``T`` may also give one temperature per point (:attr:`_Prepared.problems`)."""
+    from ...operators.assembly import Role, point_operator
+
+    op, p = point_operator(model, np.zeros(1, dtype=complex) if s is None else s, T)
+    (mass,) = op.terms_of(Role.MASS)
+    others = [k for k in range(len(op.terms)) if k != mass]
+    n = model.n
+    Ar = np.array([np.asarray(op.terms[k].matrix @ r).ravel() for k in others]).reshape(len(others), n)
+    return _Prepared(op, others, Ar, np.asarray(model.structure.mass @ r).ravel(), None if s is None else p)
+
+
+def _solve_s(model, s, T, r, real=False, prepared=None):
     """``H = −D(s)⁻¹ M r`` and ``A = D(s)⁻¹ R(s) r`` at points ``s`` (1/s), shape (W, n) each.
 
     ``R(s) = D(s) − s²M = sC + K + Σ B L`` is formed from the operator's terms
@@ -116,23 +142,23 @@ def _solve_s(model, s, T, r, real=False):
     rounding noise would make the absolute acceleration's spectral moments
     look divergent.  Both right-hand sides are solved together by the
     point-solve kernel (:func:`vedamp.operators.kernel.solve_operator`).
+    ``prepared``: :func:`_prepare` of the same ``model``, ``T`` and ``r``, if the caller keeps it.
     """
     from ...io.files import MEMORY_BUDGET_BYTES, human_bytes
-    from ...operators.assembly import Role, point_operator
     from ...operators.kernel import solve_operator
 
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     W, n = len(s), model.n
     if 32 * W * n > MEMORY_BUDGET_BYTES:
         raise InputError("omega", f"{W} frequencies x {n} DOFs need {human_bytes(32 * W * n)}")
-    op, p = point_operator(model, s, T)
-    f, _ = op.coefficients(s, p)
-    (mass,) = op.terms_of(Role.MASS)
-    others = [k for k in range(len(op.terms)) if k != mass]
-    Ar = np.array([np.asarray(op.terms[k].matrix @ r).ravel() for k in others]).reshape(len(others), n)
+    if prepared is None:
+        prepared = _prepare(model, T, r, s)
+    op = prepared.op
+    p = np.zeros(W, dtype=int) if prepared.problems is None else prepared.problems
+    f = op.coefficient_values(s, p)
     rhs = np.empty((W, n, 2), dtype=complex)
-    rhs[:, :, 0] = -np.asarray(model.structure.mass @ r).ravel()
-    rhs[:, :, 1] = f[:, others] @ Ar
+    rhs[:, :, 0] = -prepared.Mr
+    rhs[:, :, 1] = f[:, prepared.others] @ prepared.Ar
     solution = solve_operator(op, s, p, rhs, per_point=True, coefficients=f)
     X, singular = solution.x, solution.singular
     if singular.any():
@@ -630,9 +656,10 @@ def random_response(model, spectrum: GroundSpectrum, temperature=None, duration=
         from .residues import modal_moments
 
         r = model.structure.ground_influence
+        prepared = _prepare(model, T, r)
 
         def transfer(s):
-            H, acc = _solve_s(model, s, T, r)
+            H, acc = _solve_s(model, s, T, r, prepared=prepared)
             out = _outputs(model, s, H, acc, T)  # once: it evaluates every damper's B(s)
             return np.concatenate([out[q] for q in QUANTITIES], axis=1)
 
