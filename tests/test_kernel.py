@@ -131,6 +131,9 @@ def test_tridiagonal_growth_check_sends_unstable_systems_to_pivoting(monkeypatch
         return (lambda *a, **k: calls.append(1) or f(*a, **k)) if name == "gtsv" else f
 
     monkeypatch.setattr(lapack, "get_lapack_funcs", counting)
+    import vedamp.operators.kernel as kernel
+
+    monkeypatch.setattr(kernel, "TRIDIAGONAL_DIRECT", 0)  # the elimination, whatever the number of systems
     x, ok = tridiagonal_solve(sub, diag, sup, rhs)
     A = np.zeros((B, n, n), dtype=complex)
     i = np.arange(n)
@@ -138,6 +141,57 @@ def test_tridiagonal_growth_check_sends_unstable_systems_to_pivoting(monkeypatch
     assert ok.all() and len(calls) == 1 and TRIDIAGONAL_GROWTH < 1e12
     exact = np.linalg.solve(A, rhs[:, :, None])[:, :, 0]
     np.testing.assert_allclose(x, exact, rtol=0, atol=1e-12 * np.abs(exact).max())
+
+
+@pytest.mark.parametrize("k", [1, 2])
+def test_few_tridiagonal_systems_take_lapack_directly(monkeypatch, k):
+    """At most TRIDIAGONAL_DIRECT systems (and twice the order) are solved by one gtsv each (counted), also one
+    with a tiny pivot and a singular one; against a dense solve."""
+    import scipy.linalg.lapack as lapack
+
+    from vedamp.operators.kernel import TRIDIAGONAL_DIRECT, tridiagonal_solve
+
+    rng = np.random.default_rng(2)
+    B, n = 12, 20
+    assert B <= min(2 * n, TRIDIAGONAL_DIRECT)
+    sub, sup = (rng.normal(size=(B, n - 1)) + 1j * rng.normal(size=(B, n - 1)) for _ in range(2))
+    diag = 1e-3 * (rng.normal(size=(B, n)) + 1j * rng.normal(size=(B, n)))  # tiny pivots: rows must swap
+    rhs = rng.normal(size=(B, n, k)) + 0j
+    calls = []
+    real = lapack.get_lapack_funcs
+
+    def counting(name, *args, **kwargs):
+        f = real(name, *args, **kwargs)
+        return (lambda *a, **kw: calls.append(1) or f(*a, **kw)) if name == "gtsv" else f
+
+    monkeypatch.setattr(lapack, "get_lapack_funcs", counting)
+    A = np.zeros((B, n, n), dtype=complex)
+    i = np.arange(n)
+    A[:, i, i], A[:, i[1:], i[:-1]], A[:, i[:-1], i[1:]] = diag, sub, sup
+    x, ok = tridiagonal_solve(sub, diag, sup, rhs if k > 1 else rhs[:, :, 0])
+    assert ok.all() and len(calls) == B and x.shape == (rhs.shape if k > 1 else rhs.shape[:2])
+    exact = np.linalg.solve(A, rhs)
+    np.testing.assert_allclose(x.reshape(exact.shape), exact, rtol=0, atol=1e-12 * np.abs(exact).max())
+    sub[3, 0] = diag[3, 0] = 0.0  # a zero first column: singular
+    assert list(np.nonzero(~tridiagonal_solve(sub, diag, sup, rhs[:, :, 0])[1])[0]) == [3]
+
+
+def test_banded_growth_scale_bounds_the_rows_of_the_assembled_matrix():
+    """The banded path's growth scale is Σ_t |f_t| Σ_j |A_t[i, j]| (formed densely here), at least the row sums
+    of |D(s)|."""
+    from vedamp.operators.kernel import _Banded
+
+    model = shear_frame_model(12, n_dampers=2, network=vedamp.KsB(4e5, 4e4, 3000.0, 0.5))
+    s = 1j * np.linspace(0.5, 60.0, 7)
+    op, p = point_operator(model, s, None)
+    banded = _Banded.of(op, tridiagonal_from=2)
+    coef = op.coefficient_values(s, p, by_term=True)
+    dense = op.with_storage(sparse=False)
+    want = sum(np.abs(coef[t])[None, :] * np.abs(np.asarray(term.matrix)).sum(axis=1)[:, None]
+               for t, term in enumerate(dense.terms))
+    np.testing.assert_allclose(banded.row_scale(coef), want, rtol=1e-13)
+    rows = np.abs(dense.assembled(coef.T)).sum(axis=2).T  # (n, points)
+    assert np.all(banded.row_scale(coef) >= rows * (1 - 1e-13))
 
 
 def test_dense_tridiagonal_frames_take_the_banded_path(monkeypatch):

@@ -67,6 +67,14 @@ TRIDIAGONAL_GROWTH = 8.0
 #: process faults in the larger blocks' temporaries).
 TRIDIAGONAL_BLOCK = 512
 
+#: Most systems a tridiagonal block solves by one LAPACK ``gtsv`` call each rather than by the vectorised
+#: elimination (also at most twice the order): the elimination costs some 6 µs of array operations per row
+#: whatever the number of systems, a ``gtsv`` call about 7 µs at 100 DOFs.  Measured (one BLAS thread, two
+#: right-hand sides): 100 DOFs, 64 systems 0.47 ms against 1.02, 128 systems 1.07 against 1.34, 512 systems
+#: 4.3 against 2.8; 10 DOFs, 8 systems 0.018 against 0.13, 128 systems 0.28 against 0.18; 1000 DOFs, 128
+#: systems 10 against 23 ms.
+TRIDIAGONAL_DIRECT = 256
+
 #: A solve that amplifies the right-hand side by this much relative to ``‖D‖₁`` (``ε ‖D‖₁ ‖x‖₁/‖b‖₁``) is
 #: singular to rounding: less than one correct digit (:meth:`PointSolution.singular_to_rounding`).
 ROUNDING_SINGULAR = 0.1
@@ -461,6 +469,9 @@ def _tridiagonal_rows(dl, d, du, rhs, scale=None):
     0.1 s."""
     n, B = d.shape
     vec = rhs.ndim == 3
+    if 1 < n and B <= min(2 * n, TRIDIAGONAL_DIRECT):  # few systems: LAPACK's gtsv each
+        b = np.empty(rhs.shape, dtype=complex)
+        return b, _gtsv(dl, d, du, rhs, range(B), b)
     L = np.empty((max(n - 1, 0), B), dtype=complex)
     a_dl, a_du = dl, du  # the matrices, for the growth and the pivoted fallback (``a_d`` below)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -508,14 +519,22 @@ def _tridiagonal_rows(dl, d, du, rhs, scale=None):
     redo = ~(growth <= TRIDIAGONAL_GROWTH) | ~finite
     ok = np.ones(B, dtype=bool)
     if redo.any():
-        from scipy.linalg import lapack
-
-        gtsv = lapack.get_lapack_funcs("gtsv", dtype=complex)
-        for j in np.flatnonzero(redo):
-            _, _, _, xj, info = gtsv(a_dl[:, j], a_d[:, j], a_du[:, j], rhs[:, j], 0, 0, 0, 0)
-            ok[j] = info == 0
-            b[:, j] = xj if vec else xj.ravel()
+        ok[redo] = _gtsv(a_dl, a_d, a_du, rhs, np.flatnonzero(redo), b)
     return b, ok
+
+
+def _gtsv(dl, d, du, rhs, systems, out):
+    """The ``systems`` (indices over the last axis of ``d``) solved by LAPACK's ``gtsv`` (partial pivoting), one
+    call each, into ``out`` (the shape of ``rhs``, (n, B[, k])); whether each was regular."""
+    from scipy.linalg import lapack
+
+    gtsv = lapack.get_lapack_funcs("gtsv", dtype=complex)
+    ok = np.ones(len(systems), dtype=bool)
+    for i, j in enumerate(systems):
+        _, _, _, xj, info = gtsv(dl[:, j], d[:, j], du[:, j], rhs[:, j], 0, 0, 0, 0)
+        ok[i] = info == 0
+        out[:, j] = xj if rhs.ndim == 3 else xj.ravel()
+    return ok
 
 
 def _abs1(z):
