@@ -109,3 +109,36 @@ def test_solve_operator_takes_the_callers_coefficients(monkeypatch):
     x = solve_operator(op, s, p, rhs, per_point=True, coefficients=f).x
     exact = np.array([np.linalg.solve(op.assembled(f[i:i + 1])[0], rhs[i]) for i in range(len(s))])
     np.testing.assert_allclose(x, exact, rtol=1e-10, atol=0.0)
+
+
+def test_inverse_tail_matches_closed_forms():
+    """∫_Ω^∞ ω^k f dω in t = Ω/ω: f = 1/(1 + ω²)² (rational: one rule) and f = ω⁻⁴(1 + ω^−½) (a fractional
+    correction, t^½ at t = 0: bisected), against their antiderivatives; an f whose λ1, λ2 diverge is refused."""
+    import pytest
+
+    from vedamp.errors import ConvergenceError
+    from vedamp.response.random.tails import inverse_tail, inverse_tail_points
+
+    top = 5.0
+    atan, q = math.atan(top), top / (2.0 * (1.0 + top * top))
+    lorentz = np.array([[math.pi / 4 - q - atan / 2], [1.0 / (2.0 * (1.0 + top * top))], [math.pi / 4 - atan / 2 + q]])
+    fn, calls = _counted(_lorentz)
+    first = _lorentz(inverse_tail_points(top))
+    tail, evaluations = inverse_tail(fn, top, 2, np.full(6, 1e-15), first=first)
+    np.testing.assert_allclose(tail, lorentz * np.array([[1.0, 2.0]]), rtol=1e-12)
+
+    def fractional(w):
+        f = w ** -4.0 * (1.0 + w ** -0.5)
+        return np.stack([f, w * f, w * w * f], axis=1)
+
+    exact = np.array([[top ** (k - 3.0) / (3.0 - k) + top ** (k - 3.5) / (3.5 - k)] for k in range(3)])
+    tail, evaluations = inverse_tail(fractional, top, 1, 1e-12 * exact.ravel())
+    np.testing.assert_allclose(tail, exact, rtol=1e-11)
+    assert evaluations > 15  # the t^½ term needs the bisection near t = 0
+
+    def slow(w):  # f = 1/(1 + ω²): λ1 and λ2 diverge
+        f = 1.0 / (1.0 + w * w)
+        return np.stack([f, w * f, w * w * f], axis=1)
+
+    with pytest.raises(ConvergenceError):
+        inverse_tail(slow, top, 1, np.full(3, 1e-12))

@@ -27,7 +27,9 @@ lightly damped the modes are.  The remainder is integrated by Gauss–Kronrod (1
 ``greedy``) until every moment is within ``rtol`` of its value (moments whose tail diverges excepted).  Near a
 very light pole ``G(z̄_k)`` is the pole term plus the mean of the regular part over :data:`CIRCLE` points on a
 circle about ``z̄_k`` (a direct solve there returns mostly the pole, whose position is known only to about
-``ε (ω_max/ω)² ω``).  Beyond ``Ω`` the tail is analytic as before.
+``ε (ω_max/ω)² ω``).  Beyond ``Ω`` the whole tail is integrated at once in ``t = Ω/ω`` on ``[0, 1]``
+(:func:`.tails.inverse_tail`: its first rule evaluated with the tail points of ``Ω``), unless a moment diverges
+there or that quadrature does not settle: then decade by decade with the analytic tail as before.
 
 The eigenpairs come cheaply: the undamped modes from one symmetric eigensolve of ``(K, M)`` (and, for the
 dampers' own modes, the roots of each damper's denominator with its location vector), each refined on
@@ -46,7 +48,7 @@ import numpy as np
 
 from ...errors import ConvergenceError, InputError
 from .quadrature import _rules, integrate
-from .tails import extend_to_tail, tail_integrals
+from .tails import extend_to_tail, inverse_tail, inverse_tail_points, tail_integrals
 
 __all__ = ["modal_moments", "undamped_all", "damped_poles", "GROUP", "NEIGHBOURS", "BLOCK_BYTES", "memory_need"]
 
@@ -536,8 +538,12 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
             seen[key] = fn_real(w, subtract=False)
         return seen[key]
 
+    # the tail points of Ω and the inverse tail's first rule in one call
+    tail_points = np.array([top / 4.0, top / 2.0, top])
+    both = fn_real(np.concatenate([tail_points, inverse_tail_points(top)]), subtract=False)
+    seen[tail_points.tobytes()] = both[:3]
     _, diverging, _ = tail_integrals(plain, top, C, total.reshape(3, C), rtol)
-    evaluations += 3
+    evaluations += len(both)
     tol = np.where(diverging.ravel(), np.inf, tol)
     reached = None
     if np.any(Es.sum(axis=0) > tol):  # refine the intervals that need it (adaptive bisection)
@@ -560,10 +566,19 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
             Ks = value[None, :]
             evaluations += X.size * REFINEMENT
     total = (Ks.sum(axis=0) + exact.ravel()).reshape(3, C)
-    # beyond Ω no window subtracts a pole: fn_real is the plain integrand there
-    total, tail, diverge, top, more = extend_to_tail(fn_real, plain, top, C, total, rtol, max_growth,
-                                                     plain_beyond=True)
-    evaluations += more
+    tail = None
+    if not diverging.any():  # every moment finite: the whole tail at once, in t = Ω/ω
+        try:
+            tail, more = inverse_tail(lambda w: fn_real(w, subtract=False), top, C, 0.5 * tol, first=both[3:])
+            diverge = np.zeros((3, C), dtype=bool)
+            evaluations += more - len(both) + 3
+        except ConvergenceError:  # a tail too slow for it: decade by decade
+            tail = None
+    if tail is None:
+        # beyond Ω no window subtracts a pole: fn_real is the plain integrand there
+        total, tail, diverge, top, more = extend_to_tail(fn_real, plain, top, C, total, rtol, max_growth,
+                                                         plain_beyond=True)
+        evaluations += more
     moments = 2.0 * (total + tail)
     omega = nodes[::stride] if len(raw) == 1 else np.concatenate(
         [part[::stride] for part in np.split(nodes, np.cumsum([len(r) * stride for r in raw])[:-1])])

@@ -441,7 +441,8 @@ class RandomResponse(Result):
     evaluations : int
         Frequencies ``D(iω)`` was solved at.
     upper : float
-        Upper limit Ω of the numerical integration (the tail beyond is analytic), rad/s.
+        Upper limit Ω of the integration in ω, rad/s (the tail beyond is integrated in Ω/ω, or analytic where
+        a moment diverges).
     accuracy : float or None
         The relative accuracy of the moments where the refinement stopped short of the requested one (the
         integrand's rounding: an ill-conditioned ``D(iω)``), at most :data:`.residues.ACCEPTED_RTOL`; None when

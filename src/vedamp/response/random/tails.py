@@ -1,11 +1,66 @@
 """The spectral moments' tails beyond the last frequency integrated: their estimate from the local decay, and
-the integration pushed out a decade at a time until every tail is settled (both moment methods use them)."""
+the integration pushed out a decade at a time until every tail is settled (both moment methods use them); or,
+when no moment diverges, the whole tail integrated at once in the inverse frequency (:func:`inverse_tail`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .quadrature import integrate
+from .quadrature import GAUSS, KRONROD, NODES, integrate
+
+#: Nodes of the inverse tail's first rule: Gauss–Kronrod (15 points) on ``t ∈ [0, 1]``, ``ω = Ω/t``.
+TAIL_NODES = 0.5 + 0.5 * NODES
+#: Most points the inverse tail evaluates before the decade-by-decade integration takes over.
+TAIL_POINTS = 1_500
+
+
+def inverse_tail_points(top):
+    """The frequencies of :func:`inverse_tail`'s first rule, rad/s (descending), shape (15,)."""
+    return top / TAIL_NODES
+
+
+def inverse_tail(fn, top, C, atol, first=None):
+    """``∫_Ω^∞ ω^k f dω`` of every moment at once, as ``∫_0^1 f(Ω/t) Ω/t² dt``, by adaptive Gauss–Kronrod.
+
+    Beyond the highest key frequency the integrand is a smooth function of ``t = Ω/ω`` on ``[0, 1]``: a power
+    ``ω^(−p)`` with ``p ≥ k + 2`` (every moment finite) becomes ``t^(p − k − 2)``, the corrections of a rational
+    ``f`` powers of ``t²`` (of a fractional one powers of ``t^α``, which the bisection near ``t = 0`` resolves), and
+    every singularity of ``f`` below Ω lies beyond ``t = 1``.  One rule of 15 points usually settles the whole
+    tail, where the decades of :func:`extend_to_tail` take 63 each.
+
+    Parameters
+    ----------
+    fn : callable
+        The plain integrand beyond Ω, ``ω -> (len(ω), 3C)`` (``[f, ω f, ω² f]``).
+    top : float
+        Ω, rad/s.
+    C : int
+    atol : ndarray, shape (3C,)
+        Absolute tolerance of each moment's tail.
+    first : ndarray, shape (15, 3C), optional
+        ``fn`` at :func:`inverse_tail_points` (evaluated by the caller with other points).
+
+    Returns
+    -------
+    (ndarray, int)
+        The tails (shape (3, C)) and the points evaluated.
+
+    Raises
+    ------
+    ConvergenceError
+        Not within ``atol`` in :data:`TAIL_POINTS` points (a moment whose tail diverges or decays too slowly).
+    """
+    def g(t):
+        return fn(top / t) * (top / (t * t))[:, None]
+
+    start = None
+    if first is not None:
+        values = np.asarray(first, dtype=float) * (top / TAIL_NODES ** 2)[:, None]
+        K = 0.5 * (KRONROD @ values)
+        E = np.abs(K - 0.5 * (GAUSS @ values))
+        start = (K[None, :], E[None, :], TAIL_NODES[None, :])
+    quad = integrate(g, [0.0, 1.0], atol=atol, start=start, max_points=TAIL_POINTS, width=3 * C)
+    return quad.value.reshape(3, C), quad.evaluations
 
 
 def tail_integrals(fn, top, C, total, rtol):
