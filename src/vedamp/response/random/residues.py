@@ -199,13 +199,18 @@ def damped_poles(model, temperature, omega, phi):
     # the products A_k q of the last iteration's batch, when it was the only one: the next iteration's (a subset,
     # as the active modes only shrink) are among them
     carried = None
+    # the coefficients at the current λ of each mode (those of the last residual), and qᵀD'(λ)q there
+    F = np.empty((M, len(op.terms)), dtype=complex)
+    DF = np.empty_like(F)
+    have = np.zeros(M, dtype=bool)
+    dq = np.zeros(M, dtype=complex)
     for _ in range(ITERATIONS):
         idx = np.flatnonzero(active)
         if not idx.size:
             break
         for lo in range(0, idx.size, POINT_BATCH):
             sel = idx[lo:lo + POINT_BATCH]
-            f, df = op.coefficients(lam[sel], p[sel])
+            f, df = (F[sel], DF[sel]) if have[sel].all() else op.coefficients(lam[sel], p[sel])
             if carried is not None and idx.size <= POINT_BATCH:
                 AQ = carried[1][:, :, np.searchsorted(carried[0], sel)]
             else:
@@ -230,8 +235,10 @@ def damped_poles(model, temperature, omega, phi):
             new = lam[sel] - step
             q[:, sel] = qn
             lam[sel] = new
-            # residual at the new λ
+            # residual at the new λ (and its coefficients, the next iteration's; qᵀD'q there, the result's)
             f, df = op.coefficients(new, p[sel])
+            F[sel], DF[sel], have[sel] = f, df, True
+            dq[sel] = np.einsum("nm,nm->m", qn, np.einsum("mt,tnm->nm", df, AQ))
             Dq = np.einsum("mt,tnm->nm", f, AQ)
             size = (np.abs(f) * norms[None, :]).sum(axis=1) * np.linalg.norm(qn, axis=0)
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -243,11 +250,6 @@ def damped_poles(model, temperature, omega, phi):
             previous[sel] = np.abs(step)
             ok[sel] = np.isfinite(res) & (res <= RESIDUAL)
             active[sel[done]] = False
-    dq = np.zeros(M, dtype=complex)
-    for lo in range(0, M, POINT_BATCH):  # in batches: the products of every term take 16 (terms) n M bytes
-        sl = slice(lo, min(M, lo + POINT_BATCH))
-        _, df = op.coefficients(lam[sl], p[sl])
-        dq[sl] = np.einsum("nm,nm->m", q[:, sl], np.einsum("mt,tnm->nm", df, _apply(op, q[:, sl], bands)))
     ok &= np.isfinite(lam) & np.isfinite(dq) & (dq != 0)
     return lam, q, dq, ok
 
