@@ -424,9 +424,11 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
         circle = np.zeros(0, dtype=bool)
     theta = np.exp(1j * (2.0 * np.pi * (np.arange(CIRCLE) + 0.5) / CIRCLE))
 
-    # the residues A of every subtracted mode and output, in chunks of modes (their solves batched)
+    # the residues A of every subtracted mode and output, in chunks of modes (their solves batched), held as
+    # A2[k] = (2 Re A_k, −2 Im A_k): the pole parts 2 Re[P A] (P = z^m/(ω − z) and its mirrors) are then one real
+    # product P.view(float) @ A2 of the interleaved (Re P, Im P) columns, and so are their exact integrals
     top_w = float(np.max(omega0)) if len(omega0) else 1.0
-    A_all = np.zeros((K, C), dtype=complex)
+    A2 = np.zeros((K, 2, C))
     chunk = max(1, int(BLOCK_BYTES // (16 * C * (CIRCLE + 3))))
     for k0 in range(0, K, chunk):
         k1 = min(K, k0 + chunk)
@@ -449,16 +451,13 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
             Gbar[use] = rho[use] / (np.conj(zk[use]) - zk[use])[:, None] + reg.mean(axis=1)
             evaluations += pts.size
         evaluations += k1 - k0
-        A_all[k0:k1] = rho * np.conj(Gbar) * sz[k0:k1, None]
+        A = rho * np.conj(Gbar) * sz[k0:k1, None]
+        A2[k0:k1, 0], A2[k0:k1, 1] = 2.0 * A.real, -2.0 * A.imag
 
-    def residues(k0, k1):
-        """``A`` of the modes ``k0 … k1 − 1``, shape (k1 − k0, C)."""
-        return A_all[k0:k1]
+    def residues2(k0, k1):
+        """``A2`` of the modes ``k0 … k1 − 1`` as rows of (2 Re A, −2 Im A), shape (2 (k1 − k0), C)."""
+        return A2[k0:k1].reshape(2 * (k1 - k0), C)
 
-    # the pole parts 2 Re[P A] (P = z^m/(ω − z) and its mirrors) as one real product P.view(float) @ A2 of the
-    # interleaved (Re P, Im P) columns with A2[k] = (2 Re A_k, −2 Im A_k)
-    A2 = np.empty((K, 2, C))
-    A2[:, 0], A2[:, 1] = 2.0 * A_all.real, -2.0 * A_all.imag
     powers = np.stack([z ** m for m in range(3)]) if K else np.zeros((3, 0), dtype=complex)
     mirror_powers = np.stack([(-z) ** m for m in range(3)]) if K else np.zeros((3, 0), dtype=complex)
 
@@ -490,7 +489,7 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
             if mirror[j]:  # f is even: poles at −z (residue −A) and −z̄ too
                 P += (-1.0 / (wr + z[None, k0:k1]))[None] * mirror_powers[:, None, k0:k1]
             r = P.shape[1]
-            parts = P.reshape(3 * r, k1 - k0).view(float) @ A2[k0:k1].reshape(2 * (k1 - k0), C)
+            parts = P.reshape(3 * r, k1 - k0).view(float) @ residues2(k0, k1)
             by_moment[rows] -= parts.reshape(3, r, C).transpose(1, 0, 2)
         return out
 
@@ -504,10 +503,10 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
         zk = z[k0:k1]
         L = np.log(b - zk) - np.log(a - zk)
         Lbar = -(np.log(b + zk) - np.log(a + zk))
-        A = residues(k0, k1)
+        weights = np.empty((3, k1 - k0), dtype=complex)
         for m in range(3):
-            weights = L * zk ** m + (Lbar * (-zk) ** m if mirror[j] else 0.0)
-            exact[m] += 2.0 * (weights @ A).real
+            weights[m] = L * zk ** m + (Lbar * (-zk) ** m if mirror[j] else 0.0)
+        exact += weights.view(float) @ residues2(k0, k1)  # 2 Re[weights @ A]
     # the first pass: K15 and |K15 − G7| of every interval (evaluated in blocks of BLOCK_BYTES), the drifts'
     # PSDs at (a thinned set of) its nodes
     raw = []
