@@ -24,6 +24,7 @@ resonance in an FRF is a value, in a random response an unbounded variance).
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,7 +73,8 @@ TRIDIAGONAL_BLOCK = 512
 #: whatever the number of systems, a ``gtsv`` call about 7 µs at 100 DOFs.  Measured (one BLAS thread, two
 #: right-hand sides): 100 DOFs, 64 systems 0.47 ms against 1.02, 128 systems 1.07 against 1.34, 512 systems
 #: 4.3 against 2.8; 10 DOFs, 8 systems 0.018 against 0.13, 128 systems 0.28 against 0.18; 1000 DOFs, 128
-#: systems 10 against 23 ms.
+#: systems 10 against 23 ms.  Only where ``scipy.linalg`` is imported already (the random-vibration analysis, not
+#: a light FFT history process, whose 100-storey run would take 0.15 s more for the import).
 TRIDIAGONAL_DIRECT = 256
 
 #: A solve that amplifies the right-hand side by this much relative to ``‖D‖₁`` (``ε ‖D‖₁ ‖x‖₁/‖b‖₁``) is
@@ -469,7 +471,9 @@ def _tridiagonal_rows(dl, d, du, rhs, scale=None):
     0.1 s."""
     n, B = d.shape
     vec = rhs.ndim == 3
-    if 1 < n and B <= min(2 * n, TRIDIAGONAL_DIRECT):  # few systems: LAPACK's gtsv each
+    # few systems: LAPACK's gtsv each — where scipy.linalg is loaded already (its import, 0.1 s and more, is worth
+    # far more than the milliseconds this saves: a light process, an FFT history, keeps the elimination)
+    if 1 < n and B <= min(2 * n, TRIDIAGONAL_DIRECT) and "scipy.linalg" in sys.modules:
         b = np.empty(rhs.shape, dtype=complex)
         return b, _gtsv(dl, d, du, rhs, range(B), b)
     L = np.empty((max(n - 1, 0), B), dtype=complex)
