@@ -60,7 +60,8 @@ MAX_TAIL_GROWTH = 1e8
 #: grows like n² (about n/4 windows of 15 frequencies, each an O(n) solve with O(n) outputs, plus some 10 solves
 #: per mode for the poles and residues) plus one dense eigensolve of ``(K, M)``, its memory like n² too
 #: (:func:`.residues.memory_need`, checked before any work); measured on uniform KsB shear frames
-#: (benchmarks/bench_random.py): 500 storeys in about 5 s, 2000 storeys in about 45 s of CPU.
+#: (benchmarks/bench_random.py): 500 storeys in about 1.1 s, 2000 storeys in 18–42 s of CPU (as the shared machine's
+#: load goes).
 MAX_DOFS = 2000
 #: Most degrees of freedom of the adaptive method (``method="adaptive"``: break points at every damped mode of
 #: ``vedamp.modes``, every peak resolved by refinement): beyond about 30 lightly damped modes its refinement
