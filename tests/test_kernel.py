@@ -131,10 +131,7 @@ def test_tridiagonal_growth_check_sends_unstable_systems_to_pivoting(monkeypatch
         return (lambda *a, **k: calls.append(1) or f(*a, **k)) if name == "gtsv" else f
 
     monkeypatch.setattr(lapack, "get_lapack_funcs", counting)
-    import vedamp.operators.kernel as kernel
-
-    monkeypatch.setattr(kernel, "TRIDIAGONAL_DIRECT", 0)  # the elimination, whatever the number of systems
-    x, ok = tridiagonal_solve(sub, diag, sup, rhs)
+    x, ok = tridiagonal_solve(sub, diag, sup, rhs)  # the elimination (no direct path asked for)
     A = np.zeros((B, n, n), dtype=complex)
     i = np.arange(n)
     A[:, i, i], A[:, i[1:], i[:-1]], A[:, i[:-1], i[1:]] = diag, sub, sup
@@ -145,8 +142,8 @@ def test_tridiagonal_growth_check_sends_unstable_systems_to_pivoting(monkeypatch
 
 @pytest.mark.parametrize("k", [1, 2])
 def test_few_tridiagonal_systems_take_lapack_directly(monkeypatch, k):
-    """At most TRIDIAGONAL_DIRECT systems (and twice the order) are solved by one gtsv each (counted), also one
-    with a tiny pivot and a singular one; against a dense solve."""
+    """Asked for, at most TRIDIAGONAL_DIRECT systems (and twice the order) are solved by one gtsv each
+    (counted), also with tiny pivots and a singular one; against a dense solve."""
     import scipy.linalg.lapack as lapack
 
     from vedamp.operators.kernel import TRIDIAGONAL_DIRECT, tridiagonal_solve
@@ -168,12 +165,13 @@ def test_few_tridiagonal_systems_take_lapack_directly(monkeypatch, k):
     A = np.zeros((B, n, n), dtype=complex)
     i = np.arange(n)
     A[:, i, i], A[:, i[1:], i[:-1]], A[:, i[:-1], i[1:]] = diag, sub, sup
-    x, ok = tridiagonal_solve(sub, diag, sup, rhs if k > 1 else rhs[:, :, 0])
+    x, ok = tridiagonal_solve(sub, diag, sup, rhs if k > 1 else rhs[:, :, 0], direct=TRIDIAGONAL_DIRECT)
     assert ok.all() and len(calls) == B and x.shape == (rhs.shape if k > 1 else rhs.shape[:2])
     exact = np.linalg.solve(A, rhs)
     np.testing.assert_allclose(x.reshape(exact.shape), exact, rtol=0, atol=1e-12 * np.abs(exact).max())
     sub[3, 0] = diag[3, 0] = 0.0  # a zero first column: singular
-    assert list(np.nonzero(~tridiagonal_solve(sub, diag, sup, rhs[:, :, 0])[1])[0]) == [3]
+    singular = tridiagonal_solve(sub, diag, sup, rhs[:, :, 0], direct=TRIDIAGONAL_DIRECT)[1]
+    assert list(np.nonzero(~singular)[0]) == [3] and len(calls) == 2 * B
 
 
 def test_banded_growth_scale_bounds_the_rows_of_the_assembled_matrix():

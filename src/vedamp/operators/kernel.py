@@ -24,7 +24,6 @@ resonance in an FRF is a value, in a random response an unbounded variance).
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,8 +72,10 @@ TRIDIAGONAL_BLOCK = 512
 #: whatever the number of systems, a ``gtsv`` call about 7 µs at 100 DOFs.  Measured (one BLAS thread, two
 #: right-hand sides): 100 DOFs, 64 systems 0.47 ms against 1.02, 128 systems 1.07 against 1.34, 512 systems
 #: 4.3 against 2.8; 10 DOFs, 8 systems 0.018 against 0.13, 128 systems 0.28 against 0.18; 1000 DOFs, 128
-#: systems 10 against 23 ms.  Only where ``scipy.linalg`` is imported already (the random-vibration analysis, not
-#: a light FFT history process, whose 100-storey run would take 0.15 s more for the import).
+#: systems 10 against 23 ms.  A caller asks for it (``tridiagonal_direct``, as random vibration does): by default
+#: every block takes the elimination, so that a point's solution does not depend on the points solved with it
+#: (a batch of designs gives each design's numbers bit for bit), and a process that never imports
+#: ``scipy.linalg`` (an FFT history, 0.15 s of import at 100 storeys) need not.
 TRIDIAGONAL_DIRECT = 256
 
 #: A solve that amplifies the right-hand side by this much relative to ``‖D‖₁`` (``ε ‖D‖₁ ‖x‖₁/‖b‖₁``) is
@@ -165,7 +166,8 @@ def solve_points(model, s, temperature, rhs, *, per_point: bool = False, dofs_fi
 
 
 def solve_operator(op: SplitOperator, s, p, rhs, *, per_point: bool = False, dofs_first: bool = False,
-                   measure: bool = False, coefficients=None, tridiagonal_from: int | None = None) -> PointSolution:
+                   measure: bool = False, coefficients=None, tridiagonal_from: int | None = None,
+                   tridiagonal_direct: int = 0) -> PointSolution:
     """``T(s_b)⁻¹ b`` at ``t = 1`` for points ``s_b`` of problems ``p_b`` of a split operator.
 
     Parameters
@@ -183,6 +185,10 @@ def solve_operator(op: SplitOperator, s, p, rhs, *, per_point: bool = False, dof
     tridiagonal_from : int, optional
         Smallest size of a dense tridiagonal operator solved by the vectorised elimination,
         :data:`BANDED_DENSE_ABOVE` by default.
+    tridiagonal_direct : int
+        A tridiagonal block of at most this many points (and at most twice the order) is solved by one LAPACK
+        ``gtsv`` call per point instead of the vectorised elimination (faster for few points:
+        :data:`TRIDIAGONAL_DIRECT`); 0 (default): the elimination whatever the count.
 
     Returns
     -------
@@ -242,7 +248,7 @@ def solve_operator(op: SplitOperator, s, p, rhs, *, per_point: bool = False, dof
         f = coef(lo, hi, by_term=banded is not None)
         b = block_rhs(lo, hi)
         if banded is not None:
-            values, ok = banded.solve_block(f, b)
+            values, ok = banded.solve_block(f, b, tridiagonal_direct)
         else:
             values, ok = _sparse_block(op, f, b)
         if norm is not None:
@@ -410,12 +416,13 @@ class _Banded:
             return out.reshape(shape)
         return (flat.T @ coef if by_unknown else coef.T @ flat).reshape(shape)
 
-    def solve_block(self, coef, rhs):
-        """``D⁻¹ rhs`` at a block of points: ``coef`` by term (terms, B), ``rhs`` (B, n[, k]) -> (values, ok)."""
+    def solve_block(self, coef, rhs, direct: int = 0):
+        """``D⁻¹ rhs`` at a block of points: ``coef`` by term (terms, B), ``rhs`` (B, n[, k]) -> (values, ok);
+        ``direct``: as :func:`solve_operator`'s ``tridiagonal_direct``."""
         if self.lower == 1 and self.upper == 1:  # row-first bands (3, n, B): contiguous rows of points
             ab = self.bands(coef, by_unknown=True)
             x, ok = _tridiagonal_rows(ab[2, :-1], ab[1], ab[0, 1:], np.moveaxis(rhs, 1, 0),
-                                      scale=self.row_scale(coef))
+                                      scale=self.row_scale(coef), direct=direct)
             return np.moveaxis(x, 0, 1), ok
         ab = self.bands(coef)
         import scipy.linalg
@@ -430,7 +437,7 @@ class _Banded:
         return out, ok
 
 
-def tridiagonal_solve(sub, diag, sup, rhs):
+def tridiagonal_solve(sub, diag, sup, rhs, direct: int = 0):
     """Tridiagonal systems solved together: the elimination vectorised over the systems, with partial
     pivoting's accuracy.
 
@@ -443,6 +450,9 @@ def tridiagonal_solve(sub, diag, sup, rhs):
     sub, diag, sup : ndarray, shapes (B, n − 1), (B, n), (B, n − 1)
         The sub-, main and super-diagonals of ``B`` matrices (not modified).
     rhs : ndarray, shape (B, n) or (B, n, k)
+    direct : int
+        At most this many systems (and at most twice the order ``n``) are solved by one ``gtsv`` call each
+        instead of the elimination (:data:`TRIDIAGONAL_DIRECT`); 0 (default): never.
 
     Returns
     -------
@@ -451,11 +461,12 @@ def tridiagonal_solve(sub, diag, sup, rhs):
     """
     x, ok = _tridiagonal_rows(np.array(np.swapaxes(sub, 0, 1), dtype=complex),
                               np.array(np.swapaxes(diag, 0, 1), dtype=complex),
-                              np.array(np.swapaxes(sup, 0, 1), dtype=complex), np.moveaxis(np.asarray(rhs), 1, 0))
+                              np.array(np.swapaxes(sup, 0, 1), dtype=complex), np.moveaxis(np.asarray(rhs), 1, 0),
+                              direct=direct)
     return np.ascontiguousarray(np.moveaxis(x, 0, 1)), ok
 
 
-def _tridiagonal_rows(dl, d, du, rhs, scale=None):
+def _tridiagonal_rows(dl, d, du, rhs, scale=None, direct: int = 0):
     """:func:`tridiagonal_solve` on arrays stored row-first: ``dl, du`` (n − 1, B), ``d`` (n, B), ``rhs``
     (n, B[, k]) -> ``(x`` (n, B[, k]), ``ok`` (B,)); ``d`` is overwritten when ``rhs`` has several columns.
 
@@ -463,7 +474,8 @@ def _tridiagonal_rows(dl, d, du, rhs, scale=None):
     ``Σ_j |A[i, j]|`` — the banded path passes ``Σ_t |f_t| Σ_j |A_t[i, j]|``, the scale at which the bands were
     formed from the terms (their rounding, ε times it, is already in the data: an elimination whose
     ``|L||U|`` stays within :data:`TRIDIAGONAL_GROWTH` of it adds a backward error of the same order).  Without
-    it the row sums of ``|A|`` themselves.
+    it the row sums of ``|A|`` themselves.  ``direct``: at most this many systems (and twice the order) are
+    solved by one LAPACK ``gtsv`` call each instead (:data:`TRIDIAGONAL_DIRECT`).
 
     Row-first storage makes every step work on contiguous rows of ``B`` values.  Measured (one BLAS thread,
     in one run; 2 000 points): at 1 005 DOFs the elimination with interchanges vectorised over the points
@@ -471,9 +483,7 @@ def _tridiagonal_rows(dl, d, du, rhs, scale=None):
     0.1 s."""
     n, B = d.shape
     vec = rhs.ndim == 3
-    # few systems: LAPACK's gtsv each — where scipy.linalg is loaded already (its import, 0.1 s and more, is worth
-    # far more than the milliseconds this saves: a light process, an FFT history, keeps the elimination)
-    if 1 < n and B <= min(2 * n, TRIDIAGONAL_DIRECT) and "scipy.linalg" in sys.modules:
+    if 1 < n and B <= min(2 * n, direct):  # few systems, if asked: LAPACK's gtsv each
         b = np.empty(rhs.shape, dtype=complex)
         return b, _gtsv(dl, d, du, rhs, range(B), b)
     L = np.empty((max(n - 1, 0), B), dtype=complex)

@@ -170,7 +170,7 @@ def damped_poles(model, temperature, omega, phi):
         Converged to :data:`RESIDUAL`.
     """
     from ...operators.assembly import point_operator
-    from ...operators.kernel import solve_operator
+    from ...operators.kernel import TRIDIAGONAL_DIRECT, solve_operator
 
     M = len(omega)
     op, _ = point_operator(model, np.zeros(1, dtype=complex), temperature)
@@ -216,7 +216,8 @@ def damped_poles(model, temperature, omega, phi):
             else:
                 AQ = _apply(op, q[:, sel], bands)
             dQ = np.einsum("mt,tnm->mn", df, AQ)
-            sol = solve_operator(op, lam[sel], p[sel], dQ, per_point=True, coefficients=f)
+            sol = solve_operator(op, lam[sel], p[sel], dQ, per_point=True, coefficients=f,
+                                 tridiagonal_direct=TRIDIAGONAL_DIRECT)
             u = sol.x.T
             good = ~sol.singular & np.all(np.isfinite(u), axis=0)
             # normalise to the undamped shape's component (q stays near φ)

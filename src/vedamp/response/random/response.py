@@ -146,7 +146,7 @@ def _solve_s(model, s, T, r, real=False, prepared=None):
     ``prepared``: :func:`_prepare` of the same ``model``, ``T`` and ``r``, if the caller keeps it.
     """
     from ...io.files import MEMORY_BUDGET_BYTES, human_bytes
-    from ...operators.kernel import solve_operator
+    from ...operators.kernel import TRIDIAGONAL_DIRECT, solve_operator
 
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     W, n = len(s), model.n
@@ -160,7 +160,9 @@ def _solve_s(model, s, T, r, real=False, prepared=None):
     rhs = np.empty((W, n, 2), dtype=complex)
     rhs[:, :, 0] = -prepared.Mr
     rhs[:, :, 1] = f[:, prepared.others] @ prepared.Ar
-    solution = solve_operator(op, s, p, rhs, per_point=True, coefficients=f)
+    # few points (the eigenpairs' residues, a refinement round) by LAPACK each: random vibration loads
+    # scipy.linalg anyway, and no batch of it needs the numbers of another batch size
+    solution = solve_operator(op, s, p, rhs, per_point=True, coefficients=f, tridiagonal_direct=TRIDIAGONAL_DIRECT)
     X, singular = solution.x, solution.singular
     if singular.any():
         where = s[np.argmax(singular)]
