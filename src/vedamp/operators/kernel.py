@@ -67,6 +67,17 @@ TRIDIAGONAL_GROWTH = 8.0
 #: process faults in the larger blocks' temporaries).
 TRIDIAGONAL_BLOCK = 512
 
+#: Most systems a tridiagonal block solves by one LAPACK ``gtsv`` call each rather than by the vectorised
+#: elimination (also at most twice the order): the elimination costs some 6 µs of array operations per row
+#: whatever the number of systems, a ``gtsv`` call about 7 µs at 100 DOFs.  Measured (one BLAS thread, two
+#: right-hand sides): 100 DOFs, 64 systems 0.47 ms against 1.02, 128 systems 1.07 against 1.34, 512 systems
+#: 4.3 against 2.8; 10 DOFs, 8 systems 0.018 against 0.13, 128 systems 0.28 against 0.18; 1000 DOFs, 128
+#: systems 10 against 23 ms.  A caller asks for it (``tridiagonal_direct``, as random vibration does): by default
+#: every block takes the elimination, so that a point's solution does not depend on the points solved with it
+#: (a batch of designs gives each design's numbers bit for bit), and a process that never imports
+#: ``scipy.linalg`` (an FFT history, 0.15 s of import at 100 storeys) need not.
+TRIDIAGONAL_DIRECT = 256
+
 #: A solve that amplifies the right-hand side by this much relative to ``‖D‖₁`` (``ε ‖D‖₁ ‖x‖₁/‖b‖₁``) is
 #: singular to rounding: less than one correct digit (:meth:`PointSolution.singular_to_rounding`).
 ROUNDING_SINGULAR = 0.1
@@ -155,7 +166,8 @@ def solve_points(model, s, temperature, rhs, *, per_point: bool = False, dofs_fi
 
 
 def solve_operator(op: SplitOperator, s, p, rhs, *, per_point: bool = False, dofs_first: bool = False,
-                   measure: bool = False, coefficients=None, tridiagonal_from: int | None = None) -> PointSolution:
+                   measure: bool = False, coefficients=None, tridiagonal_from: int | None = None,
+                   tridiagonal_direct: int = 0) -> PointSolution:
     """``T(s_b)⁻¹ b`` at ``t = 1`` for points ``s_b`` of problems ``p_b`` of a split operator.
 
     Parameters
@@ -173,6 +185,10 @@ def solve_operator(op: SplitOperator, s, p, rhs, *, per_point: bool = False, dof
     tridiagonal_from : int, optional
         Smallest size of a dense tridiagonal operator solved by the vectorised elimination,
         :data:`BANDED_DENSE_ABOVE` by default.
+    tridiagonal_direct : int
+        A tridiagonal block of at most this many points (and at most twice the order) is solved by one LAPACK
+        ``gtsv`` call per point instead of the vectorised elimination (faster for few points:
+        :data:`TRIDIAGONAL_DIRECT`); 0 (default): the elimination whatever the count.
 
     Returns
     -------
@@ -232,7 +248,7 @@ def solve_operator(op: SplitOperator, s, p, rhs, *, per_point: bool = False, dof
         f = coef(lo, hi, by_term=banded is not None)
         b = block_rhs(lo, hi)
         if banded is not None:
-            values, ok = banded.solve_block(f, b)
+            values, ok = banded.solve_block(f, b, tridiagonal_direct)
         else:
             values, ok = _sparse_block(op, f, b)
         if norm is not None:
@@ -299,16 +315,37 @@ class _Banded:
         self._real = not np.any(term_bands.imag)
         flat = term_bands.reshape(len(term_bands), -1)
         self._flat = np.ascontiguousarray(flat.real if self._real else flat)
+        self._row_scale = None  # (n, terms): each term's row sums |A_t| (tridiagonal), formed on first use
+
+    def row_scale(self, coef) -> np.ndarray:
+        """``Σ_t |coef_t| Σ_j |A_t[i, j]|`` of a tridiagonal block (``coef`` by term, (terms, B)): shape (n, B).
+
+        The scale at which the block's bands are formed (their rounding is ε times it), an upper bound of the
+        rows' sums ``Σ_j |A[i, j]|``; one small real product.
+        """
+        if self._row_scale is None:
+            a = np.abs(self.term_bands)  # (terms, 3, n): super, main, sub
+            rows = a[:, 1].copy()
+            rows[:, :-1] += a[:, 0, 1:]  # A[i, i + 1] = ab[0, i + 1]
+            rows[:, 1:] += a[:, 2, :-1]  # A[i, i − 1] = ab[2, i − 1]
+            self._row_scale = np.ascontiguousarray(rows.T)
+        return self._row_scale @ np.abs(np.asarray(coef))
 
     @classmethod
     def of(cls, op, tridiagonal_from: int | None = None):
         """The banded form of ``op``, or None when its band is too wide (or, dense, the operator smaller than
-        ``tridiagonal_from``, :data:`BANDED_DENSE_ABOVE` by default)."""
-        if op.sparse:
-            return cls._of_sparse(op)
-        if op.size < (BANDED_DENSE_ABOVE if tridiagonal_from is None else tridiagonal_from):
+        ``tridiagonal_from``, :data:`BANDED_DENSE_ABOVE` by default).
+
+        The form is found once per operator (kept on it: its terms are fixed), so that a caller solving the
+        same operator in several calls does not scan its matrices each time.
+        """
+        if not op.sparse and op.size < (BANDED_DENSE_ABOVE if tridiagonal_from is None else tridiagonal_from):
             return None
-        return cls._of_dense(op)
+        cache = op.__dict__.setdefault("_banded_form", {})
+        key = MAX_BAND if op.sparse else "dense"  # a sparse operator's form depends on the widest band taken
+        if key not in cache:
+            cache[key] = cls._of_sparse(op) if op.sparse else cls._of_dense(op)
+        return cache[key]
 
     @classmethod
     def _of_sparse(cls, op):
@@ -379,11 +416,13 @@ class _Banded:
             return out.reshape(shape)
         return (flat.T @ coef if by_unknown else coef.T @ flat).reshape(shape)
 
-    def solve_block(self, coef, rhs):
-        """``D⁻¹ rhs`` at a block of points: ``coef`` by term (terms, B), ``rhs`` (B, n[, k]) -> (values, ok)."""
+    def solve_block(self, coef, rhs, direct: int = 0):
+        """``D⁻¹ rhs`` at a block of points: ``coef`` by term (terms, B), ``rhs`` (B, n[, k]) -> (values, ok);
+        ``direct``: as :func:`solve_operator`'s ``tridiagonal_direct``."""
         if self.lower == 1 and self.upper == 1:  # row-first bands (3, n, B): contiguous rows of points
             ab = self.bands(coef, by_unknown=True)
-            x, ok = _tridiagonal_rows(ab[2, :-1], ab[1], ab[0, 1:], np.moveaxis(rhs, 1, 0))
+            x, ok = _tridiagonal_rows(ab[2, :-1], ab[1], ab[0, 1:], np.moveaxis(rhs, 1, 0),
+                                      scale=self.row_scale(coef), direct=direct)
             return np.moveaxis(x, 0, 1), ok
         ab = self.bands(coef)
         import scipy.linalg
@@ -398,7 +437,7 @@ class _Banded:
         return out, ok
 
 
-def tridiagonal_solve(sub, diag, sup, rhs):
+def tridiagonal_solve(sub, diag, sup, rhs, direct: int = 0):
     """Tridiagonal systems solved together: the elimination vectorised over the systems, with partial
     pivoting's accuracy.
 
@@ -411,6 +450,9 @@ def tridiagonal_solve(sub, diag, sup, rhs):
     sub, diag, sup : ndarray, shapes (B, n − 1), (B, n), (B, n − 1)
         The sub-, main and super-diagonals of ``B`` matrices (not modified).
     rhs : ndarray, shape (B, n) or (B, n, k)
+    direct : int
+        At most this many systems (and at most twice the order ``n``) are solved by one ``gtsv`` call each
+        instead of the elimination (:data:`TRIDIAGONAL_DIRECT`); 0 (default): never.
 
     Returns
     -------
@@ -419,13 +461,21 @@ def tridiagonal_solve(sub, diag, sup, rhs):
     """
     x, ok = _tridiagonal_rows(np.array(np.swapaxes(sub, 0, 1), dtype=complex),
                               np.array(np.swapaxes(diag, 0, 1), dtype=complex),
-                              np.array(np.swapaxes(sup, 0, 1), dtype=complex), np.moveaxis(np.asarray(rhs), 1, 0))
+                              np.array(np.swapaxes(sup, 0, 1), dtype=complex), np.moveaxis(np.asarray(rhs), 1, 0),
+                              direct=direct)
     return np.ascontiguousarray(np.moveaxis(x, 0, 1)), ok
 
 
-def _tridiagonal_rows(dl, d, du, rhs):
+def _tridiagonal_rows(dl, d, du, rhs, scale=None, direct: int = 0):
     """:func:`tridiagonal_solve` on arrays stored row-first: ``dl, du`` (n − 1, B), ``d`` (n, B), ``rhs``
     (n, B[, k]) -> ``(x`` (n, B[, k]), ``ok`` (B,)); ``d`` is overwritten when ``rhs`` has several columns.
+
+    ``scale`` (n, B), optional: the rows' scale the growth is measured against, at least their sums
+    ``Σ_j |A[i, j]|`` — the banded path passes ``Σ_t |f_t| Σ_j |A_t[i, j]|``, the scale at which the bands were
+    formed from the terms (their rounding, ε times it, is already in the data: an elimination whose
+    ``|L||U|`` stays within :data:`TRIDIAGONAL_GROWTH` of it adds a backward error of the same order).  Without
+    it the row sums of ``|A|`` themselves.  ``direct``: at most this many systems (and twice the order) are
+    solved by one LAPACK ``gtsv`` call each instead (:data:`TRIDIAGONAL_DIRECT`).
 
     Row-first storage makes every step work on contiguous rows of ``B`` values.  Measured (one BLAS thread,
     in one run; 2 000 points): at 1 005 DOFs the elimination with interchanges vectorised over the points
@@ -433,6 +483,9 @@ def _tridiagonal_rows(dl, d, du, rhs):
     0.1 s."""
     n, B = d.shape
     vec = rhs.ndim == 3
+    if 1 < n and B <= min(2 * n, direct):  # few systems, if asked: LAPACK's gtsv each
+        b = np.empty(rhs.shape, dtype=complex)
+        return b, _gtsv(dl, d, du, rhs, range(B), b)
     L = np.empty((max(n - 1, 0), B), dtype=complex)
     a_dl, a_du = dl, du  # the matrices, for the growth and the pivoted fallback (``a_d`` below)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -440,7 +493,7 @@ def _tridiagonal_rows(dl, d, du, rhs):
             a_d = d.copy()
             # right-hand sides stored (n, k, B): each step's update is contiguous rows of B values (as (n, B, k)
             # it strides by k; the same operations, so the same values)
-            b = np.array(np.moveaxis(rhs, 2, 1), dtype=complex)
+            b = np.array(np.moveaxis(rhs, 2, 1), dtype=complex, order="C")
             for i in range(n - 1):
                 np.divide(dl[i], d[i], out=L[i])
                 d[i + 1] -= L[i] * du[i]
@@ -466,24 +519,36 @@ def _tridiagonal_rows(dl, d, du, rhs):
         finite = np.all(np.isfinite(b), axis=(0, 1) if vec else 0)  # per system (on the contiguous storage)
         if vec:
             b = np.moveaxis(b, 1, 2)  # (n, B, k)
-        # |z| as |Re z| + |Im z| (as LAPACK's pivoting; within √2 of the modulus, and no square roots)
-        size = _abs1(a_d)
-        size[1:] += _abs1(a_dl)
-        size[:-1] += _abs1(a_du)
+        # |z| as |Re z| + |Im z| (as LAPACK's pivoting; within √2 of the modulus, and no square roots); the
+        # diagonal of |L||U| is |d_i| + |l_{i−1} u_{i−1}| (its other entries are those of |A|)
+        if scale is None:
+            size = _abs1(a_d)
+            size[1:] += _abs1(a_dl)
+            size[:-1] += _abs1(a_du)
+        else:
+            size = scale
         grown = _abs1(piv)
-        grown[1:] += _abs1(L) * _abs1(du)
+        grown[1:] += _abs1(L * du)
         growth = np.max(grown / size, axis=0) if n else np.zeros(B)
     redo = ~(growth <= TRIDIAGONAL_GROWTH) | ~finite
     ok = np.ones(B, dtype=bool)
     if redo.any():
-        from scipy.linalg import lapack
-
-        gtsv = lapack.get_lapack_funcs("gtsv", dtype=complex)
-        for j in np.flatnonzero(redo):
-            _, _, _, xj, info = gtsv(a_dl[:, j], a_d[:, j], a_du[:, j], rhs[:, j], 0, 0, 0, 0)
-            ok[j] = info == 0
-            b[:, j] = xj if vec else xj.ravel()
+        ok[redo] = _gtsv(a_dl, a_d, a_du, rhs, np.flatnonzero(redo), b)
     return b, ok
+
+
+def _gtsv(dl, d, du, rhs, systems, out):
+    """The ``systems`` (indices over the last axis of ``d``) solved by LAPACK's ``gtsv`` (partial pivoting), one
+    call each, into ``out`` (the shape of ``rhs``, (n, B[, k])); whether each was regular."""
+    from scipy.linalg import lapack
+
+    gtsv = lapack.get_lapack_funcs("gtsv", dtype=complex)
+    ok = np.ones(len(systems), dtype=bool)
+    for i, j in enumerate(systems):
+        _, _, _, xj, info = gtsv(dl[:, j], d[:, j], du[:, j], rhs[:, j], 0, 0, 0, 0)
+        ok[i] = info == 0
+        out[:, j] = xj if rhs.ndim == 3 else xj.ravel()
+    return ok
 
 
 def _abs1(z):

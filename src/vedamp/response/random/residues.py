@@ -27,7 +27,9 @@ lightly damped the modes are.  The remainder is integrated by Gauss–Kronrod (1
 ``greedy``) until every moment is within ``rtol`` of its value (moments whose tail diverges excepted).  Near a
 very light pole ``G(z̄_k)`` is the pole term plus the mean of the regular part over :data:`CIRCLE` points on a
 circle about ``z̄_k`` (a direct solve there returns mostly the pole, whose position is known only to about
-``ε (ω_max/ω)² ω``).  Beyond ``Ω`` the tail is analytic as before.
+``ε (ω_max/ω)² ω``).  Beyond ``Ω`` the whole tail is integrated at once in ``t = Ω/ω`` on ``[0, 1]``
+(:func:`.tails.inverse_tail`: its first rule evaluated with the tail points of ``Ω``), unless a moment diverges
+there or that quadrature does not settle: then decade by decade with the analytic tail as before.
 
 The eigenpairs come cheaply: the undamped modes from one symmetric eigensolve of ``(K, M)`` (and, for the
 dampers' own modes, the roots of each damper's denominator with its location vector), each refined on
@@ -46,7 +48,7 @@ import numpy as np
 
 from ...errors import ConvergenceError, InputError
 from .quadrature import _rules, integrate
-from .tails import extend_to_tail, tail_integrals
+from .tails import extend_to_tail, inverse_tail, inverse_tail_points, tail_integrals
 
 __all__ = ["modal_moments", "undamped_all", "damped_poles", "GROUP", "NEIGHBOURS", "BLOCK_BYTES", "memory_need"]
 
@@ -168,7 +170,7 @@ def damped_poles(model, temperature, omega, phi):
         Converged to :data:`RESIDUAL`.
     """
     from ...operators.assembly import point_operator
-    from ...operators.kernel import solve_operator
+    from ...operators.kernel import TRIDIAGONAL_DIRECT, solve_operator
 
     M = len(omega)
     op, _ = point_operator(model, np.zeros(1, dtype=complex), temperature)
@@ -197,19 +199,25 @@ def damped_poles(model, temperature, omega, phi):
     # the products A_k q of the last iteration's batch, when it was the only one: the next iteration's (a subset,
     # as the active modes only shrink) are among them
     carried = None
+    # the coefficients at the current λ of each mode (those of the last residual), and qᵀD'(λ)q there
+    F = np.empty((M, len(op.terms)), dtype=complex)
+    DF = np.empty_like(F)
+    have = np.zeros(M, dtype=bool)
+    dq = np.zeros(M, dtype=complex)
     for _ in range(ITERATIONS):
         idx = np.flatnonzero(active)
         if not idx.size:
             break
         for lo in range(0, idx.size, POINT_BATCH):
             sel = idx[lo:lo + POINT_BATCH]
-            f, df = op.coefficients(lam[sel], p[sel])
+            f, df = (F[sel], DF[sel]) if have[sel].all() else op.coefficients(lam[sel], p[sel])
             if carried is not None and idx.size <= POINT_BATCH:
                 AQ = carried[1][:, :, np.searchsorted(carried[0], sel)]
             else:
                 AQ = _apply(op, q[:, sel], bands)
             dQ = np.einsum("mt,tnm->mn", df, AQ)
-            sol = solve_operator(op, lam[sel], p[sel], dQ, per_point=True, coefficients=f)
+            sol = solve_operator(op, lam[sel], p[sel], dQ, per_point=True, coefficients=f,
+                                 tridiagonal_direct=TRIDIAGONAL_DIRECT)
             u = sol.x.T
             good = ~sol.singular & np.all(np.isfinite(u), axis=0)
             # normalise to the undamped shape's component (q stays near φ)
@@ -228,8 +236,10 @@ def damped_poles(model, temperature, omega, phi):
             new = lam[sel] - step
             q[:, sel] = qn
             lam[sel] = new
-            # residual at the new λ
+            # residual at the new λ (and its coefficients, the next iteration's; qᵀD'q there, the result's)
             f, df = op.coefficients(new, p[sel])
+            F[sel], DF[sel], have[sel] = f, df, True
+            dq[sel] = np.einsum("nm,nm->m", qn, np.einsum("mt,tnm->nm", df, AQ))
             Dq = np.einsum("mt,tnm->nm", f, AQ)
             size = (np.abs(f) * norms[None, :]).sum(axis=1) * np.linalg.norm(qn, axis=0)
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -241,11 +251,6 @@ def damped_poles(model, temperature, omega, phi):
             previous[sel] = np.abs(step)
             ok[sel] = np.isfinite(res) & (res <= RESIDUAL)
             active[sel[done]] = False
-    dq = np.zeros(M, dtype=complex)
-    for lo in range(0, M, POINT_BATCH):  # in batches: the products of every term take 16 (terms) n M bytes
-        sl = slice(lo, min(M, lo + POINT_BATCH))
-        _, df = op.coefficients(lam[sl], p[sl])
-        dq[sl] = np.einsum("nm,nm->m", q[:, sl], np.einsum("mt,tnm->nm", df, _apply(op, q[:, sl], bands)))
     ok &= np.isfinite(lam) & np.isfinite(dq) & (dq != 0)
     return lam, q, dq, ok
 
@@ -420,9 +425,11 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
         circle = np.zeros(0, dtype=bool)
     theta = np.exp(1j * (2.0 * np.pi * (np.arange(CIRCLE) + 0.5) / CIRCLE))
 
-    # the residues A of every subtracted mode and output, in chunks of modes (their solves batched)
+    # the residues A of every subtracted mode and output, in chunks of modes (their solves batched), held as
+    # A2[k] = (2 Re A_k, −2 Im A_k): the pole parts 2 Re[P A] (P = z^m/(ω − z) and its mirrors) are then one real
+    # product P.view(float) @ A2 of the interleaved (Re P, Im P) columns, and so are their exact integrals
     top_w = float(np.max(omega0)) if len(omega0) else 1.0
-    A_all = np.zeros((K, C), dtype=complex)
+    A2 = np.zeros((K, 2, C))
     chunk = max(1, int(BLOCK_BYTES // (16 * C * (CIRCLE + 3))))
     for k0 in range(0, K, chunk):
         k1 = min(K, k0 + chunk)
@@ -445,11 +452,15 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
             Gbar[use] = rho[use] / (np.conj(zk[use]) - zk[use])[:, None] + reg.mean(axis=1)
             evaluations += pts.size
         evaluations += k1 - k0
-        A_all[k0:k1] = rho * np.conj(Gbar) * sz[k0:k1, None]
+        A = rho * np.conj(Gbar) * sz[k0:k1, None]
+        A2[k0:k1, 0], A2[k0:k1, 1] = 2.0 * A.real, -2.0 * A.imag
 
-    def residues(k0, k1):
-        """``A`` of the modes ``k0 … k1 − 1``, shape (k1 − k0, C)."""
-        return A_all[k0:k1]
+    def residues2(k0, k1):
+        """``A2`` of the modes ``k0 … k1 − 1`` as rows of (2 Re A, −2 Im A), shape (2 (k1 − k0), C)."""
+        return A2[k0:k1].reshape(2 * (k1 - k0), C)
+
+    powers = np.stack([z ** m for m in range(3)]) if K else np.zeros((3, 0), dtype=complex)
+    mirror_powers = np.stack([(-z) ** m for m in range(3)]) if K else np.zeros((3, 0), dtype=complex)
 
     def fn_real(w, raw=None, subtract=True):
         G = transfer(1j * w)
@@ -460,23 +471,27 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
         if not K or not subtract:
             return out
         win = np.searchsorted(window_edges, w, side="right") - 1
-        for j in np.unique(win):
+        order = np.argsort(win, kind="stable")
+        present, starts = np.unique(win[order], return_index=True)
+        stops = np.append(starts[1:], len(w))
+        by_moment = out.reshape(len(w), 3, C)
+        for j, lo, hi in zip(present, starts, stops):
             if j < 0 or j >= nw:
                 continue
             k0, k1 = int(first[j]), int(last[j])
             if k1 <= k0:
                 continue
-            rows = np.flatnonzero(win == j)
-            A = residues(k0, k1)
-            zk = z[None, k0:k1]
-            R = 1.0 / (w[rows, None] - zk)
-            if mirror[j]:
-                Rbar = -1.0 / (w[rows, None] + zk)
-            for m in range(3):
-                Rm = R * zk ** m
-                if mirror[j]:  # f is even: poles at −z (residue −A) and −z̄ too
-                    Rm = Rm + Rbar * (-zk) ** m
-                out[rows, m * C:(m + 1) * C] -= 2.0 * (Rm @ A).real
+            rows = order[lo:hi]
+            if rows[-1] - rows[0] == hi - lo - 1:  # contiguous (a first pass): a view
+                rows = slice(int(rows[0]), int(rows[-1]) + 1)
+            wr = w[rows, None]
+            R = 1.0 / (wr - z[None, k0:k1])
+            P = R[None] * powers[:, None, k0:k1]  # (3, rows, modes)
+            if mirror[j]:  # f is even: poles at −z (residue −A) and −z̄ too
+                P += (-1.0 / (wr + z[None, k0:k1]))[None] * mirror_powers[:, None, k0:k1]
+            r = P.shape[1]
+            parts = P.reshape(3 * r, k1 - k0).view(float) @ residues2(k0, k1)
+            by_moment[rows] -= parts.reshape(3, r, C).transpose(1, 0, 2)
         return out
 
     # the exact integrals of the subtracted pole parts over their windows
@@ -489,10 +504,10 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
         zk = z[k0:k1]
         L = np.log(b - zk) - np.log(a - zk)
         Lbar = -(np.log(b + zk) - np.log(a + zk))
-        A = residues(k0, k1)
+        weights = np.empty((3, k1 - k0), dtype=complex)
         for m in range(3):
-            weights = L * zk ** m + (Lbar * (-zk) ** m if mirror[j] else 0.0)
-            exact[m] += 2.0 * (weights @ A).real
+            weights[m] = L * zk ** m + (Lbar * (-zk) ** m if mirror[j] else 0.0)
+        exact += weights.view(float) @ residues2(k0, k1)  # 2 Re[weights @ A]
     # the first pass: K15 and |K15 − G7| of every interval (evaluated in blocks of BLOCK_BYTES), the drifts'
     # PSDs at (a thinned set of) its nodes
     raw = []
@@ -525,8 +540,12 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
             seen[key] = fn_real(w, subtract=False)
         return seen[key]
 
+    # the tail points of Ω and the inverse tail's first rule in one call
+    tail_points = np.array([top / 4.0, top / 2.0, top])
+    both = fn_real(np.concatenate([tail_points, inverse_tail_points(top)]), subtract=False)
+    seen[tail_points.tobytes()] = both[:3]
     _, diverging, _ = tail_integrals(plain, top, C, total.reshape(3, C), rtol)
-    evaluations += 3
+    evaluations += len(both)
     tol = np.where(diverging.ravel(), np.inf, tol)
     reached = None
     if np.any(Es.sum(axis=0) > tol):  # refine the intervals that need it (adaptive bisection)
@@ -549,10 +568,19 @@ def modal_moments(model, spectrum, temperature, rtol, sizes, keep_drift, outputs
             Ks = value[None, :]
             evaluations += X.size * REFINEMENT
     total = (Ks.sum(axis=0) + exact.ravel()).reshape(3, C)
-    # beyond Ω no window subtracts a pole: fn_real is the plain integrand there
-    total, tail, diverge, top, more = extend_to_tail(fn_real, plain, top, C, total, rtol, max_growth,
-                                                     plain_beyond=True)
-    evaluations += more
+    tail = None
+    if not diverging.any():  # every moment finite: the whole tail at once, in t = Ω/ω
+        try:
+            tail, more = inverse_tail(lambda w: fn_real(w, subtract=False), top, C, 0.5 * tol, first=both[3:])
+            diverge = np.zeros((3, C), dtype=bool)
+            evaluations += more - len(both) + 3
+        except ConvergenceError:  # a tail too slow for it: decade by decade
+            tail = None
+    if tail is None:
+        # beyond Ω no window subtracts a pole: fn_real is the plain integrand there
+        total, tail, diverge, top, more = extend_to_tail(fn_real, plain, top, C, total, rtol, max_growth,
+                                                         plain_beyond=True)
+        evaluations += more
     moments = 2.0 * (total + tail)
     omega = nodes[::stride] if len(raw) == 1 else np.concatenate(
         [part[::stride] for part in np.split(nodes, np.cumsum([len(r) * stride for r in raw])[:-1])])
