@@ -30,7 +30,8 @@ from .common import EXIT_INTERNAL_ERROR, EXIT_SOLVER_ERROR, EXIT_USER_ERROR, Out
 #: Library errors name model fields and arguments; the command line names its options instead.
 OPTION_OF_FIELD = {"lowest": "--lowest", "temperature": "--temperature", "region": "--region", "omega": "--omega",
                    "output": "--output", "plot": "--plot", "resume": "--resume", "vary": "--vary",
-                   "workers": "--workers", "method": "--method", "on_error": "--on-error", "name": "--name"}
+                   "workers": "--workers", "method": "--method", "on_error": "--on-error", "name": "--name",
+                   "n_steps": "steps (the record's or load's duration / its step × --substeps)"}
 
 
 def user_message(err: InputError) -> str:

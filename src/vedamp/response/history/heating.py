@@ -192,7 +192,7 @@ def coupled_newmark_response(model, ground_acceleration, dt, temperature=None, n
     if need > limits.MEMORY_BUDGET_BYTES:
         raise InputError("n_steps", f"{N} steps of this model with self-heating need {need / 2**30:.1f} GiB for the "
                                     f"histories, more than the budget of {limits.MEMORY_BUDGET_BYTES / 2**30:.0f} GiB: "
-                                    f"shorten the record or the steps")
+                                    f"shorten the record or the load, or take fewer substeps")
     sparse = sys.sparse
     mk = _Sparse() if sparse else _Dense()
     st = model.structure

@@ -517,7 +517,7 @@ def newmark_response(model, ground_acceleration, dt, temperature=None, n_steps=N
     if need > limits.MEMORY_BUDGET_BYTES:
         raise InputError("n_steps", f"{N} steps of this model need {need / 2**30:.1f} GiB for the histories and the "
                                     f"springpot memory, more than the budget of "
-                                    f"{limits.MEMORY_BUDGET_BYTES / 2**30:.0f} GiB: shorten the record or the steps")
+                                    f"{limits.MEMORY_BUDGET_BYTES / 2**30:.0f} GiB: shorten the record or the load, or take fewer substeps")
     op = _step_operator(sys, h, N, scheme, fast_memory)
     terms = op.terms
     one_matrix = not sys.sparse and size + m <= ONE_MATRIX_UP_TO and DENSE_STEP_BYTES > 0
