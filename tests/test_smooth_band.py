@@ -88,3 +88,27 @@ def test_oversampling_counts_only_the_solved_frequencies():
     R, omega_top, bound = fd.oversampling(model, rec.dt, padded, interpolated=True)
     assert full < R
     assert R == int(np.ceil(omega_top * rec.dt / np.sqrt(8 * fd.PEAK_TOLERANCE))) and bound <= fd.PEAK_TOLERANCE
+
+
+@pytest.mark.parametrize("network", [vedamp.KsB(4e5, 4e4, 3000.0, alpha=0.5),
+                                     vedamp.make_model("K", k0=40 * 2.6e6, c0=200.0, alpha=1.0)],
+                         ids=["KsB-0.5", "stiff-K"])
+def test_design_record_peaks_equal_those_of_exact_solves(monkeypatch, network):
+    """The design objectives under records (record_peaks) take H from the interpolated grid (grid_transfer):
+    their drift, acceleration and damper-force peaks equal those from exact solves at every grid frequency,
+    for a fractional damper and for stiff dampers whose resonances lie in the interpolated band."""
+    from vedamp.design import response_objectives as ro
+
+    model = frame(5, network, 5)
+    rec = read_record(record_path("elcentro_chopra"))
+    quantities = ("drift", "absolute_acceleration", "damper_force")
+    suite = ro.PreparedSuite([rec], 0.0, model, quantities)
+    s = suite.prepared[("damper_force", 0)].s
+    grid = smooth_band.solve_on_grid(lambda p: fd._solve_H(model, p, 0.0, fd.transfer_rhs(model)), s, model.n,
+                                     fd.highest_frequency(model))[0]
+    assert grid.band.interpolated > 0  # the band is used (on the stiff frame above its fallen-back panels)
+    interpolated = ro.record_peaks(model, suite, [0.0, 40.0])
+    monkeypatch.setattr(fd, "grid_transfer", fd.transfer)  # every grid frequency solved
+    exact = ro.record_peaks(model, suite, [0.0, 40.0])
+    for q in quantities:
+        np.testing.assert_allclose(interpolated[q], exact[q], rtol=1e-11, atol=0)

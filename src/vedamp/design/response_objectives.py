@@ -82,7 +82,7 @@ def _oversampling_for(quantity: str, model, record, padded: int) -> int:
         return 1
     from ..response.history.frequency_domain import oversampling
 
-    return oversampling(model, record.dt, padded)[0]
+    return oversampling(model, record.dt, padded, interpolated=True)[0]
 
 
 #: The quantities of :func:`record_peaks` formed from the storey drifts (refined between samples).
@@ -150,8 +150,9 @@ class PreparedSuite:
 def record_peaks(model, suite: PreparedSuite, temperatures, quantities=None) -> dict:
     """The peaks of the response of ``model`` from rest to every record of ``suite``, at each temperature.
 
-    Per temperature and frequency grid, one batched solve of ``H(s) = −D(s)⁻¹ M r`` through the point-solve
-    kernel, then per record and output the inverse transform of ``T(s) U(s)``
+    Per temperature and frequency grid, ``H(s) = −D(s)⁻¹ M r`` solved through the point-solve kernel below twice
+    the highest undamped frequency and interpolated above it where that equals the solves to rounding
+    (:func:`~vedamp.response.history.frequency_domain.grid_transfer`, as ``fft_response`` does), then per record and output the inverse transform of ``T(s) U(s)``
     (:meth:`~vedamp.response.history.frequency_domain.PreparedRecord.response`): the same computation as
     :func:`~vedamp.response.history.frequency_domain.fft_response`, restricted to the outputs asked.
 
@@ -172,7 +173,7 @@ def record_peaks(model, suite: PreparedSuite, temperatures, quantities=None) -> 
     dict
         ``{quantity: ndarray (T, records)}``.
     """
-    from ..response.history.frequency_domain import damper_parts, transfer
+    from ..response.history.frequency_domain import damper_parts, grid_transfer
     from ..response.history.result import refined_peak
 
     quantities = suite.quantities if quantities is None else tuple(quantities)
@@ -191,7 +192,7 @@ def record_peaks(model, suite: PreparedSuite, temperatures, quantities=None) -> 
                 if q == "drift" and suite.drift_band is not None:  # drifts above the band: below rounding
                     F = min(F, max(2, int(np.searchsorted(s.imag, suite.drift_band, side="right"))))
                 if solved.get(key, (0, None))[0] < F:
-                    solved[key] = (F, transfer(model, s[:F], T))
+                    solved[key] = (F, grid_transfer(model, s[:F], T))
                 H = solved[key][1]
                 if q in _DRIFTS:
                     if q == "drift_ratio" and st.heights is None:

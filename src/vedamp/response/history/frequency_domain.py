@@ -124,7 +124,7 @@ from .raw import RawHistory
 from ...io.records import check_extend
 
 __all__ = ["fft_response", "force_fft_response", "FFTInfo", "PreparedRecord", "prepare_record", "transfer", "transfer_rhs",
-           "padded_length", "damper_parts", "highest_frequency", "WRAP_EPSILON", "PEAK_TOLERANCE", "H_BUDGET_BYTES", "oversampling"]
+           "padded_length", "grid_transfer", "damper_parts", "highest_frequency", "WRAP_EPSILON", "PEAK_TOLERANCE", "H_BUDGET_BYTES", "oversampling"]
 
 #: Weight ``e^{−σ T_p}`` of the first wrapped-around period (see the module notes).
 WRAP_EPSILON = 1e-10
@@ -394,6 +394,23 @@ def transfer(model, s, temperature=None) -> np.ndarray:
     """
     return _solve_H(model, np.asarray(s, dtype=complex), model.resolve_temperature(temperature),
                     transfer_rhs(model))[0]
+
+
+def grid_transfer(model, s, temperature=None) -> np.ndarray:
+    """``H(s) = −D(s)⁻¹ M r`` on a frequency grid ``s = σ + iω_m`` (one σ, ω ascending), shape (n, F), s².
+
+    As :func:`fft_response` solves it (:func:`vedamp.response.history.smooth_band.solve_on_grid`): exactly
+    below twice the highest undamped frequency, and above it interpolated between exact solves on each panel
+    whose Chebyshev coefficients and check solves show it equals them to rounding (else solved exactly at
+    every grid frequency).  For the design objectives under records, which take ``H`` whole.
+    """
+    from .smooth_band import solve_on_grid
+
+    T = model.resolve_temperature(temperature)
+    rhs = transfer_rhs(model)
+    H, _ = solve_on_grid(lambda points: _solve_H(model, points, T, rhs), np.asarray(s, dtype=complex), model.n,
+                         _highest_frequency(model))
+    return H.rows(0, model.n)
 
 
 class PreparedRecord:
