@@ -221,9 +221,11 @@ def record_peaks(model, suite: PreparedSuite, temperatures, quantities=None) -> 
                         parts = damper_parts(model, T)
                     if not parts:
                         raise InputError("objective", "peak_damper_force_history: the model has no dampers")
-                    rows = []
-                    for net, shift, e in parts:
-                        rows.append((e @ H) * net(s, shift))
+                    rows, values = [], {}
+                    for net, shift, e in parts:  # a group's dampers share their B(s): evaluated once
+                        if (id(net), shift) not in values:
+                            values[(id(net), shift)] = net(s, shift)
+                        rows.append((e @ H) * values[(id(net), shift)])
                     Tr, feed, smooth = np.array(rows), True, False
                 else:
                     raise InputError("quantity", f"unknown quantity {q!r}")

@@ -22,6 +22,7 @@ its size (17 nodes on every panel but the lowest, which takes 33).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -136,6 +137,16 @@ def _barycentric(x: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     return C / C.sum(axis=1, keepdims=True)
 
 
+@functools.lru_cache(maxsize=32)
+def _panel_weights(frequencies: bytes, nodes: bytes) -> np.ndarray:
+    """``_barycentric(ω, nodes).T``, (N + 1, len(ω)) C-contiguous and read-only, for the grid frequencies and
+    nodes given as float64 bytes: kept for the next call, since a design solves model after model on one record's
+    grid, whose panels and nodes are the same for every model of one structure (a few MB a grid at most)."""
+    W = np.ascontiguousarray(_barycentric(np.frombuffer(frequencies), np.frombuffer(nodes)).T)
+    W.flags.writeable = False
+    return W
+
+
 class GridTransfer:
     """``H`` (n, F) on the grid, held as segments of grid frequencies: solved ones (their values) and
     interpolated ones (the node values and the barycentric matrix), never formed whole: the FFT history
@@ -247,8 +258,8 @@ def solve_on_grid(solve, s: np.ndarray, n: int, omega_max: float):
     smooth = []
     for (_, _, first_i, stop), nodes, v in accepted:
         exact[first_i:stop] = False
-        smooth.append((first_i, stop, (np.ascontiguousarray(v), np.ascontiguousarray(
-            _barycentric(omega[first_i:stop], nodes).T))))
+        smooth.append((first_i, stop, (np.ascontiguousarray(v), _panel_weights(omega[first_i:stop].tobytes(),
+                                                                                 nodes.tobytes()))))
     idx = np.flatnonzero(exact)
     segments = []
     if idx.size:
