@@ -487,17 +487,9 @@ def _records(model_path, paths, units, scale, dt, extend, suite_path=None):
     from ..io.records import check_extend
 
     if suite_path is not None:
-        from .record_options import suite_of_options
+        from .record_options import checked_suite
 
-        if os.path.abspath(suite_path) == os.path.abspath(model_path):
-            raise InputError("--suite", "is the model file")
-        extend = check_extend(extend, "--record-extend")
-        suite = suite_of_options(paths, suite_path, units, scale, dt)
-        for record in suite.records:
-            try:
-                record.steps_with(extend)
-            except InputError as err:
-                raise InputError("--record-extend", f"{record.name}: {err.message}") from None
+        suite, _ = checked_suite(model_path, paths, suite_path, units, scale, dt, extend)
         return list(suite.records), (suite_path, *(str(e.path) for e in suite.entries))
     if not paths:
         return [], ()

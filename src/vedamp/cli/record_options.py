@@ -119,14 +119,13 @@ def suite_of_options(paths, suite_path, units, scale, dt, unit_option="--record-
         raise InputError(field, err.message) from None
 
 
-def suite_columns(model_path, paths, suite_path, units, scale, dt, extend, method, random_columns):
-    """The sweep response of several ``--record`` files or a ``--suite`` (with the ``--spectrum`` one before it):
-    :class:`~vedamp.response.suite.SuiteColumns`."""
+def checked_suite(model_path, paths, suite_path, units, scale, dt, extend):
+    """``(suite, extend)``: the suite of ``--record`` files or of ``--suite FILE`` (:func:`suite_of_options`),
+    none of them the model file, every record long enough for ``--record-extend`` (s, checked)."""
     import os
 
     from ..errors import InputError
     from ..io.records import check_extend
-    from ..response.suite import SuiteColumns
 
     extend = check_extend(extend, "--record-extend")
     for path in (*paths, *([suite_path] if suite_path is not None else [])):
@@ -138,6 +137,15 @@ def suite_columns(model_path, paths, suite_path, units, scale, dt, extend, metho
             record.steps_with(extend)
         except InputError as err:
             raise InputError("--record-extend", f"{record.name}: {err.message}") from None
+    return suite, extend
+
+
+def suite_columns(model_path, paths, suite_path, units, scale, dt, extend, method, random_columns):
+    """The sweep response of several ``--record`` files or a ``--suite`` (with the ``--spectrum`` one before it):
+    :class:`~vedamp.response.suite.SuiteColumns`."""
+    from ..response.suite import SuiteColumns
+
+    suite, extend = checked_suite(model_path, paths, suite_path, units, scale, dt, extend)
     columns = SuiteColumns(tuple(suite.records), method, extend)
     if random_columns is None:
         return columns

@@ -152,8 +152,10 @@ def _step_map(Az, b, Kb, Sz, Rd, lam, h, s):
     RLR = RL @ Rd
     A = Kb + (2.0 / h) * RLR
     rhs = np.hstack([np.asarray(Sz) + np.hstack([(2.0 / h) * RLR, RLR, np.zeros((s, s))]), np.eye(s)])
+    from .newmark import step_solver
+
     try:
-        X = np.linalg.solve(A, rhs)
+        X = step_solver(A, False)(rhs)
     except np.linalg.LinAlgError:
         raise ConvergenceError("the matrix of the self-heating step is singular (a mechanism)") from None
     return Az + b @ X[:, :3 * s], b @ X[:, 3 * s:]

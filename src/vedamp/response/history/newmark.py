@@ -798,11 +798,11 @@ def _dense_steps(sys, op, terms, ag, h, acc0, mu0):
     Z = np.zeros((s, s))
     Az = np.block([[Z, Z, Z], [-c2 * I, -I, Z], [-c0 * I, -(4.0 / h) * I, -I]])
     b = np.vstack([I, c2 * I, c0 * I])
-    # A⁻¹ [Sz, load, B_t …]: one factorisation (numpy's LU), all right-hand sides at once
+    # A⁻¹ [Sz, load, B_t …]: one factorisation, all right-hand sides at once
     q = op.load.shape[1]
     blocks = [np.asarray(op.Sz), op.load] + [np.asarray(B) for B, _, _, _ in terms]
     try:
-        solved = np.linalg.solve(np.asarray(op.A), np.hstack(blocks))
+        solved = step_solver(np.asarray(op.A), False)(np.hstack(blocks))
     except np.linalg.LinAlgError as err:
         raise _singular(err) from None
     cuts = np.cumsum([B.shape[1] for B in blocks])[:-1]
@@ -973,12 +973,7 @@ def _initial_acceleration(sys, op, f0):
         Ml = _stack([[Ml, Rl.T], [Rl, _diagonal(-comp, sparse)]], sparse)
         rhs = np.concatenate([rhs, np.zeros(Rl.shape[0])])
     try:
-        if sparse:
-            import scipy.sparse.linalg as spla
-
-            y = spla.splu(Ml.tocsc()).solve(rhs)
-        else:
-            y = np.linalg.solve(Ml, rhs)
+        y = step_solver(Ml, sparse)(rhs)
     except (RuntimeError, np.linalg.LinAlgError):
         raise InputError("structure.mass", "is singular on the DOFs that carry mass: the initial acceleration "
                                            "under a nonzero first ground-acceleration sample is undefined") from None
