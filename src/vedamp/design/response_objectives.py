@@ -173,7 +173,7 @@ def record_peaks(model, suite: PreparedSuite, temperatures, quantities=None) -> 
     dict
         ``{quantity: ndarray (T, records)}``.
     """
-    from ..response.history.frequency_domain import damper_parts, grid_transfer
+    from ..response.history.frequency_domain import damper_parts, grid_transfer, shared_networks
     from ..response.history.result import refined_peak
 
     quantities = suite.quantities if quantities is None else tuple(quantities)
@@ -221,12 +221,10 @@ def record_peaks(model, suite: PreparedSuite, temperatures, quantities=None) -> 
                         parts = damper_parts(model, T)
                     if not parts:
                         raise InputError("objective", "peak_damper_force_history: the model has no dampers")
-                    rows, values = [], {}
-                    for net, shift, e in parts:  # a group's dampers share their B(s): evaluated once
-                        if (id(net), shift) not in values:
-                            values[(id(net), shift)] = net(s, shift)
-                        rows.append((e @ H) * values[(id(net), shift)])
-                    Tr, feed, smooth = np.array(rows), True, False
+                    Tr = np.empty((len(parts), len(s)), dtype=complex)
+                    for net, shift, cols in shared_networks(parts):  # a group's B(s) evaluated once
+                        Tr[cols] = (np.array([parts[j][2] for j in cols]) @ H) * net(s, shift)[None, :]
+                    feed, smooth = True, False
                 else:
                     raise InputError("quantity", f"unknown quantity {q!r}")
                 for k in members:

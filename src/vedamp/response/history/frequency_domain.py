@@ -124,7 +124,7 @@ from .raw import RawHistory
 from ...io.records import check_extend
 
 __all__ = ["fft_response", "force_fft_response", "FFTInfo", "PreparedRecord", "prepare_record", "transfer", "transfer_rhs",
-           "padded_length", "grid_transfer", "damper_parts", "highest_frequency", "WRAP_EPSILON", "PEAK_TOLERANCE", "H_BUDGET_BYTES", "oversampling"]
+           "padded_length", "grid_transfer", "damper_parts", "shared_networks", "highest_frequency", "WRAP_EPSILON", "PEAK_TOLERANCE", "H_BUDGET_BYTES", "oversampling"]
 
 #: Weight ``e^{−σ T_p}`` of the first wrapped-around period (see the module notes).
 WRAP_EPSILON = 1e-10
@@ -671,10 +671,7 @@ def fft_response(model, record, temperature=None, extend: float = 0.0, oversampl
         else:
             E = np.column_stack([e for _, _, e in parts])
         deformation[:] = (E.T @ displacement.T).T
-        groups = {}
-        for j, (net, shift, _) in enumerate(parts):
-            groups.setdefault((id(net), shift), (net, shift, []))[2].append(j)
-        for net, shift, cols in groups.values():
+        for net, shift, cols in shared_networks(parts):
             B = net(s, shift)  # (F,)
             for lo in range(0, len(cols), chunk):
                 idx = cols[lo:lo + chunk]
@@ -703,6 +700,15 @@ def damper_parts(model, temperature):
     ground acceleration is ``B(s; a_T) eᵀ H(s)``.
     """
     return _damper_parts(model, temperature)
+
+
+def shared_networks(parts) -> list:
+    """``[(network, shift factor, [indices into parts])]``: the dampers of :func:`damper_parts` that share one
+    ``B(s; a_T)`` (a group's network at its shift factor), so that it is evaluated once for all of them."""
+    groups: dict = {}
+    for j, (net, shift, _) in enumerate(parts):
+        groups.setdefault((id(net), shift), (net, shift, []))[2].append(j)
+    return list(groups.values())
 
 
 def highest_frequency(model) -> float:
@@ -800,10 +806,7 @@ def force_fft_response(model, load, temperature=None, extend: float = 0.0, overs
     E = np.column_stack([e for _, _, e in parts]) if p else np.zeros((n, 0))
     if p:
         deformation[:] = displacement @ E
-        groups: dict = {}
-        for j, (net, shift, _) in enumerate(parts):
-            groups.setdefault((id(net), shift), (net, shift, []))[2].append(j)
-        for net, shift, cols in groups.values():
+        for net, shift, cols in shared_networks(parts):
             B = net(s, shift)  # (F,)
             for lo in range(0, len(cols), chunk):
                 idx = cols[lo:lo + chunk]
