@@ -194,10 +194,14 @@ def time_history(model, record, temperature=None, method: str = "fft", extend: f
             raise MemoryError(f"the Newmark time stepping of {len(a)} samples of this model does not fit: shorten "
                               f"the record or --extend, give fewer --substeps, or use --method fft") from None
         if not estimate <= NEWMARK_PEAK_RTOL:
-            raise ConvergenceError(f"newmark: the peaks did not converge to {100 * NEWMARK_PEAK_RTOL:g} % with "
-                                   f"{substeps} substeps per sample (estimated error {100 * estimate:.3g} %; more "
-                                   f"substeps reach 64 or the memory budget); use the frequency-domain method "
-                                   f"(--method fft), or --substeps for one run of your step")
+            if np.isfinite(estimate):
+                why = (f"did not converge to {100 * NEWMARK_PEAK_RTOL:g} % with {substeps} substeps per sample "
+                       f"(estimated error {100 * estimate:.3g} %; more substeps reach 64 or the memory budget)")
+            else:  # no second run to compare with
+                why = (f"cannot be checked to {100 * NEWMARK_PEAK_RTOL:g} %: a run with more than {substeps} "
+                       f"substeps per sample exceeds the memory budget")
+            raise ConvergenceError(f"newmark: the peaks {why}; use the frequency-domain method (--method fft), or "
+                                   f"--substeps for one run of your step")
         info = NewmarkInfo(int(substeps), record.dt / int(substeps), float(estimate), adaptive)
     st = model.structure
     r = st.ground_influence
